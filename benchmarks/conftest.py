@@ -59,7 +59,7 @@ def _version(dist: str) -> str | None:
 
 def pytest_benchmark_update_machine_info(config: pytest.Config, machine_info: dict[str, Any]) -> None:
     """Add kanewt's machine and software information to the benchmark JSON."""
-    from harness.runner import git_commit
+    from harness.run.runner import git_commit
 
     try:
         cores = len(os.sched_getaffinity(0))

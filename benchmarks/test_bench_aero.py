@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import pytest
 
-from harness.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry
-from harness.aero.spec import rotor_aero_from_spec
+from harness.physics.aero.from_spec import rotor_aero_from_spec
+from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry
 from harness.spec import default_spec
 
 pytestmark = [pytest.mark.benchmark]

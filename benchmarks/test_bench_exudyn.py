@@ -2,7 +2,7 @@
 
 Cases: ``rated_steady`` (100 s, aerodynamics and generator control) and ``free_decay_parked`` (60 s), the two
 with stored OpenFAST wall times (27 s and 8.0 s, ``reference/tolerances.toml [openfast]``). Each benchmark is
-``harness.runner.run_backend`` (model build, integration, outputs), timed once per round after an untimed
+``harness.run.runner.run_backend`` (model build, integration, outputs), timed once per round after an untimed
 probe of a few steps (imports, numba caches). ``extra_info``: ``ratio_group = "exudyn:<case>"`` with
 kane_native as ``baseline`` (ratio = median / kane_native median), ``case`` and ``simulated_s`` (ratio to
 OpenFAST). ``$KANEWT_EXUDYN_BENCH_TMAX`` shortens the records (default: the full case),
@@ -17,10 +17,10 @@ import os
 
 import pytest
 
-from harness.cases import get_case
-from harness.registry import available_backends
-from harness.runner import run_backend
+from harness.run.registry import available_backends
+from harness.run.runner import run_backend
 from harness.spec import default_spec
+from harness.spec.cases import get_case
 
 pytest.importorskip("exudyn")
 

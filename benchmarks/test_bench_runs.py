@@ -1,4 +1,4 @@
-"""Full simulations per registered backend: wall time of ``harness.runner.run_backend`` on a case.
+"""Full simulations per registered backend: wall time of ``harness.run.runner.run_backend`` on a case.
 
 Each (backend, case) is first run for 10 time steps untimed (JIT compilation, caches, and a probe: a backend
 that cannot run the case yet is skipped with the reason), then timed ``bench_rounds`` times over
@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import pytest
 
-from harness.cases import get_case
-from harness.registry import available_backends
-from harness.runner import run_backend
+from harness.run.registry import available_backends
+from harness.run.runner import run_backend
+from harness.run.store import classify_exception
 from harness.spec import default_spec
-from harness.store import classify_exception
+from harness.spec.cases import get_case
 
 BACKENDS = sorted(available_backends())
 #: The two cases with stored OpenFAST wall times (reference/tolerances.toml [openfast]).

@@ -2,7 +2,7 @@
 """Convert the shared OpenFAST reference runs into kanewt's compact package data.
 
 For every ``<shared>/<case>/<case>.out`` (with its ``case.json``) this writes
-``reference/openfast/<case>.npz`` (format described in :mod:`harness.reference_data`; every
+``reference/openfast/<case>.npz`` (format described in :mod:`harness.results.reference`; every
 channel kept as float64 exactly as parsed by :func:`harness.results.read_out`) and copies
 ``case.json`` to ``reference/openfast/<case>.case.json``. Files are written atomically and each
 ``.npz`` is read back and compared bit for bit before the script reports success.
@@ -31,8 +31,8 @@ sys.path.insert(0, str(REPO))
 
 from harness.atomicio import atomic_write  # noqa: E402
 from harness.errors import KanewtError  # noqa: E402
-from harness.reference_data import NPZ_FORMAT  # noqa: E402
 from harness.results import read_out  # noqa: E402
+from harness.results.reference import NPZ_FORMAT  # noqa: E402
 
 DEFAULT_SHARED = REPO.parent / "shared" / "reference" / "openfast"
 DEFAULT_OUT = REPO / "reference" / "openfast"

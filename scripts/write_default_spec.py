@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.spec.files import write_spec
 from harness.spec.validate import validate
 

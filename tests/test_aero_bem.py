@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 from test_aero_data import needs_shared, nrel5mw_polars, read_ad_blade
 
-from harness.aero.bem import (
+from harness.physics.aero.bem import (
     EPS_PHI,
     BEMOptions,
     Stations,
@@ -22,7 +22,7 @@ from harness.aero.bem import (
     skew_correction,
     solve_phi,
 )
-from harness.aero.polars import Polar, PolarSet
+from harness.physics.aero.polars import Polar, PolarSet
 
 TIP, HUB = 63.0, 1.5
 

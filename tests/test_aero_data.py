@@ -55,7 +55,7 @@ def read_ad_blade(path: Path | None = None) -> dict[str, np.ndarray]:
 
 def nrel5mw_polars():
     """PolarSet of the eight NREL 5MW airfoils (index = BlAFID - 1)."""
-    from harness.aero.polars import Polar, PolarSet
+    from harness.physics.aero.polars import Polar, PolarSet
 
     return PolarSet([Polar(*read_polar_table(NREL5MW / "Airfoils" / f"{a}.dat").T, name=a) for a in AIRFOILS])
 

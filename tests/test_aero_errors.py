@@ -7,11 +7,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from harness.aero.bem import BEMOptions, Stations, bem_solve
-from harness.aero.errors import AeroInputError
-from harness.aero.polars import Polar, PolarSet
-from harness.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry, transfer_line_loads
 from harness.errors import KanewtError
+from harness.physics.aero.bem import BEMOptions, Stations, bem_solve
+from harness.physics.aero.errors import AeroInputError
+from harness.physics.aero.polars import Polar, PolarSet
+from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry, transfer_line_loads
 
 SPAN = np.array([0.0, 5.0, 10.0, 20.0, 30.0])
 FULL = Polar(

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from test_aero_data import AIRFOILS, NREL5MW, needs_shared, nrel5mw_polars, read_polar_table
 
-from harness.aero.errors import AeroInputError
-from harness.aero.polars import Polar, PolarSet, wrap_angle
 from harness.errors import KanewtError
+from harness.physics.aero.errors import AeroInputError
+from harness.physics.aero.polars import Polar, PolarSet, wrap_angle
 
 
 @needs_shared

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from test_aero_data import RIGID_OUT, needs_shared, nrel5mw_polars, read_ad_blade, read_out
 
-from harness.aero.bem import BEMOptions
-from harness.aero.rotor import (
+from harness.physics.aero.bem import BEMOptions
+from harness.physics.aero.rotor import (
     RotorAero,
     RotorState,
     SteadyWind,

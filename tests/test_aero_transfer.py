@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.aero.rotor import lump_line_loads
-from harness.aero.transfer import LineToPointMap
+from harness.physics.aero.rotor import lump_line_loads
+from harness.physics.mapping import LineToPointMap
+from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
-from harness.structure.parameters import turbine_parameters
 
 
 def test_load_map_conserves_force_and_moment() -> None:

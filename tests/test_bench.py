@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from harness.bench import compare_runs, run_suite, summarise
-from harness.cli_harness import bench as bench_cmd
+from harness.cli.verify import bench as bench_cmd
+from harness.run.bench import compare_runs, run_suite, summarise
 
 
 def bench_doc(medians: dict[str, float], extra: dict[str, dict] | None = None) -> dict:

@@ -1,4 +1,4 @@
-"""Load cases (harness.cases): defaults, errors naming the key, TOML/JSON files, the built-in cases."""
+"""Load cases (harness.spec.cases): defaults, errors naming the key, TOML/JSON files, the built-in cases."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ from typing import Any
 
 import pytest
 
-from harness.cases import (
+from harness.deck.reader import read_deck
+from harness.errors import CaseError
+from harness.spec.cases import (
     DOF_FLAGS,
     builtin_case_names,
     case_from_deck,
@@ -18,10 +20,8 @@ from harness.cases import (
     get_case,
     read_case,
 )
-from harness.deck.openfast import read_deck
-from harness.errors import CaseError
 
-# The defaults documented in harness/cases.py (and README), written out independently of the code.
+# The defaults documented in harness/spec/cases.py (and README), written out independently of the code.
 DOCUMENTED_DEFAULTS: dict[str, Any] = {
     "wind": {"speed": 11.4, "shear_exp": 0.0, "direction_deg": 0.0},
     "aero": {"enabled": True},

@@ -14,13 +14,13 @@ import click
 import numpy as np
 import pytest
 
-from harness import registry
-from harness.cases import Case, get_case
 from harness.cli import cli, main
 from harness.errors import SimulationError
-from harness.registry import Backend, SimOptions
 from harness.results import Result, read_out
+from harness.run import registry
+from harness.run.registry import Backend, SimOptions
 from harness.spec import default_spec, spec_hash
+from harness.spec.cases import Case, get_case
 from harness.spec.model import TurbineSpec
 
 BUILTINS = ("free_decay_parked", "free_decay_spinning", "rated_steady", "rigid_rated_aero")

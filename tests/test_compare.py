@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from harness.cli_harness import compare as compare_cmd
-from harness.compare import (
+from harness.cli.verify import compare as compare_cmd
+from harness.results import Result, write_outb
+from harness.results.reference import load_reference
+from harness.verify.compare import (
     CompareError,
     check_compatible,
     compare,
@@ -25,9 +27,7 @@ from harness.compare import (
     window_metrics,
     write_golden,
 )
-from harness.reference_data import load_reference
-from harness.results import Result, write_outb
-from harness.tolerances import TolerancesError, load_tolerances, parse_tolerances
+from harness.verify.tolerances import TolerancesError, load_tolerances, parse_tolerances
 
 CASE = "free_decay_parked"
 

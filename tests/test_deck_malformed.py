@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.errors import DeckError, KanewtError
 
 FST = "NREL5MW_Land.fst"

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 
-from harness.cases import case_from_deck, get_case
 from harness.cli import main
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.errors import DeckError
 from harness.spec import default_spec
+from harness.spec.cases import case_from_deck, get_case
 from harness.spec.model import compare_specs
 
 

@@ -13,12 +13,12 @@ import pytest
 
 from backends.exudyn.beam_blades import beam_sections, initial_shape
 from backends.exudyn.modes import prepared_model, undamped_frequencies
-from harness.cases import get_case
-from harness.metrics import dominant_frequency, nrmse
-from harness.reference_data import load_reference
-from harness.registry import SimOptions, get_backend
+from harness.physics.structure import turbine_parameters
+from harness.results.reference import load_reference
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
-from harness.structure.parameters import turbine_parameters
+from harness.spec.cases import get_case
+from harness.verify.metrics import dominant_frequency, nrmse
 
 pytest.importorskip("exudyn")
 

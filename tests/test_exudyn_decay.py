@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.cases import get_case
-from harness.metrics import dominant_frequency, nrmse
-from harness.reference_data import load_reference
-from harness.registry import SimOptions, available_backends, get_backend
+from harness.results.reference import load_reference
+from harness.run.registry import SimOptions, available_backends, get_backend
 from harness.spec import default_spec
+from harness.spec.cases import get_case
+from harness.verify.metrics import dominant_frequency, nrmse
 
 pytest.importorskip("exudyn")
 

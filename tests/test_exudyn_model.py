@@ -14,11 +14,11 @@ from backends.exudyn.modal_bodies import blade_body, tower_body, tower_top_mode_
 from backends.exudyn.simulate import ExudynOptions, build, parse_options
 from backends.exudyn.solver import SolverOptions, run
 from backends.exudyn.stiffening import blade_stiffening, tower_gravity_stiffness
-from harness.cases import get_case
 from harness.errors import CaseError, SimulationError
-from harness.registry import SimOptions, get_backend
+from harness.physics.structure import turbine_parameters
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
-from harness.structure.parameters import turbine_parameters
+from harness.spec.cases import get_case
 
 exu = pytest.importorskip("exudyn")
 

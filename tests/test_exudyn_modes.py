@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from backends.exudyn.modes import linear_modes, prepared_model, undamped_frequencies
-from harness.cases import get_case
-from harness.metrics import dominant_frequency
-from harness.reference_data import load_reference
-from harness.registry import available_backends, get_backend
+from harness.results.reference import load_reference
+from harness.run.registry import available_backends, get_backend
 from harness.spec import default_spec
+from harness.spec.cases import get_case
+from harness.verify.metrics import dominant_frequency
 
 pytest.importorskip("exudyn")
 

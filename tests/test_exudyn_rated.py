@@ -1,5 +1,5 @@
-"""Exudyn backend, check 2: the aero-elastic rated case (shared BEM ``harness.aero`` and the shared ServoDyn
-simple VS controller ``harness.controller``) against OpenFAST.
+"""Exudyn backend, check 2: the aero-elastic rated case (shared BEM ``harness.physics.aero`` and the shared ServoDyn
+simple VS controller ``harness.physics.controller.simple_vs``) against OpenFAST.
 
 NRMSE over a window = RMS(exudyn - OpenFAST over the window) / (max - min of OpenFAST over its whole record).
 Nightly: the full record, t = 20..100 s, NRMSE <= 3 % and means within 2 % for the six paper channels. Default
@@ -11,16 +11,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.cases import get_case
-from harness.metrics import nrmse
-from harness.reference_data import load_reference
-from harness.registry import SimOptions, get_backend
+from harness.results.reference import load_reference
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
+from harness.spec.cases import get_case
+from harness.verify.metrics import nrmse
 
 pytest.importorskip("exudyn")
 try:
-    import harness.aero.spec  # noqa: F401
-    import harness.controller  # noqa: F401
+    import harness.physics.aero.from_spec  # noqa: F401
+    import harness.physics.controller.simple_vs  # noqa: F401
 except ImportError as exc:  # the shared aerodynamics / controller are other people's modules
     pytest.skip(f"shared aerodynamics or controller not available: {exc}", allow_module_level=True)
 

@@ -15,15 +15,15 @@ import functools
 
 import pytest
 
-from harness.cases import get_case
-from harness.compare import Comparison, compare, drift_outcomes
-from harness.reference_data import load_reference
-from harness.registry import available_backends
 from harness.results import Result
-from harness.runner import run_backend
+from harness.results.reference import load_reference
+from harness.run.registry import available_backends
+from harness.run.runner import run_backend
+from harness.run.store import classify_exception
 from harness.spec import default_spec
-from harness.store import classify_exception
-from harness.tolerances import load_tolerances
+from harness.spec.cases import get_case
+from harness.verify.compare import Comparison, compare, drift_outcomes
+from harness.verify.tolerances import load_tolerances
 
 TOL = load_tolerances()
 PAIRS = [(b, c) for b in sorted(available_backends()) for c in sorted(TOL.cases)]

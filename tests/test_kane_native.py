@@ -14,13 +14,13 @@ from backends.kane_native.linearize import modes
 from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
 from backends.kane_native.run import modes_for_case
 from backends.kane_native.simulate import build, simulate, simulate_adaptive
-from harness.cases import get_case
 from harness.errors import SimulationError
-from harness.metrics import dominant_frequency, nrmse
-from harness.reference_data import load_reference
-from harness.registry import SimOptions, get_backend
+from harness.physics.structure import turbine_parameters
+from harness.results.reference import load_reference
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
-from harness.structure.parameters import turbine_parameters
+from harness.spec.cases import get_case
+from harness.verify.metrics import dominant_frequency, nrmse
 
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 CI_SECONDS = 20.0

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from harness.errors import KanewtError
-from harness.metrics import (
+from harness.results import Result
+from harness.results.reference import load_reference
+from harness.verify.metrics import (
     align,
     channel_metrics,
     correlation,
@@ -24,8 +26,6 @@ from harness.metrics import (
     std_error,
     welch_psd,
 )
-from harness.reference_data import load_reference
-from harness.results import Result
 
 DT = 0.01
 T60 = np.arange(0.0, 60.0 + DT / 2, DT)  # a 60 s record at 100 Hz, like the free-decay references

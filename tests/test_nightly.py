@@ -14,14 +14,14 @@ from pathlib import Path
 
 import pytest
 
-from harness.nightly import MatrixError, load_matrix, plan
-from harness.store import ResultStore
+from harness.run.nightly import MatrixError, load_matrix, plan
+from harness.run.store import ResultStore
 
 REPO = Path(__file__).resolve().parents[1]
 
 PLUGIN = '''
 import numpy as np
-from harness.registry import Backend
+from harness.run.registry import Backend
 from harness.results import Result
 
 
@@ -42,7 +42,7 @@ def backends():
 
 
 def nightly_cmd(matrix: Path, store: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "harness.cli_harness", "nightly", "--matrix", str(matrix), "--workers", "2",
+    return [sys.executable, "-m", "harness.cli.verify", "nightly", "--matrix", str(matrix), "--workers", "2",
             "--store", str(store), *extra]
 
 

@@ -13,8 +13,8 @@ import pytest
 
 from backends.reduced import golden
 from backends.reduced.loss import REPO, analyse, claim, load_runs, modal_summary, study
-from harness.cases import get_case
 from harness.spec import default_spec
+from harness.spec.cases import get_case
 
 
 @pytest.fixture(scope="module")

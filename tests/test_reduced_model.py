@@ -18,11 +18,11 @@ import pytest
 from backends.reduced.coupling import ReducedAero
 from backends.reduced.derive import NDOF, equations
 from backends.reduced.model import ReducedModel
-from harness.cases import get_case
 from harness.errors import CaseError
-from harness.registry import SimOptions, get_backend
+from harness.physics.structure import turbine_parameters
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
-from harness.structure.parameters import turbine_parameters
+from harness.spec.cases import get_case
 
 X, Y, Z = np.eye(3)
 

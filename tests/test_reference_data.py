@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from harness.errors import CaseError
-from harness.reference_data import load_reference, reference_case_config, reference_cases, reference_dir
 from harness.results import read_out
+from harness.results.reference import load_reference, reference_case_config, reference_cases, reference_dir
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared" / "reference" / "openfast"
@@ -89,7 +89,7 @@ def test_loads_without_shared(tmp_path: Path) -> None:
             if event == "open" and isinstance(args[0], str) and args[0].startswith(SHARED):
                 raise RuntimeError("opened " + args[0])
         sys.addaudithook(guard)
-        from harness.reference_data import load_reference, reference_cases
+        from harness.results.reference import load_reference, reference_cases
         print(sum(load_reference(c).n_samples for c in reference_cases()))
     """)
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,

@@ -12,12 +12,12 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from harness.cli_harness import report as report_cmd
-from harness.reference_data import load_reference
+from harness.cli.verify import report as report_cmd
 from harness.report import Entry, build_case_report, build_index
 from harness.report.sections import ReportInputError, load_derivation_cost
 from harness.results import Result
-from harness.tolerances import load_tolerances
+from harness.results.reference import load_reference
+from harness.verify.tolerances import load_tolerances
 
 CASE = "free_decay_parked"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

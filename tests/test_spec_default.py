@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.spec import default_spec, default_spec_dir, load_spec, spec_hash
 from harness.spec.model import SECTIONS, compare_specs, iter_fields
 from harness.spec.validate import validation_problems

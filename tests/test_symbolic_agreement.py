@@ -17,8 +17,8 @@ from backends.lagrange_symbolic.compare import random_states, relative_errors
 from backends.lagrange_symbolic.constants import constant_values
 from backends.lagrange_symbolic.dofsets import DOF_SETS
 from backends.lagrange_symbolic.numeric import constant_values_names, derive_numeric, load_or_derive
+from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
-from harness.structure.parameters import turbine_parameters
 
 TOL = 1e-10
 N_STATES = 50

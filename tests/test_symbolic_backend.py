@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from harness.cases import get_case
 from harness.errors import CaseError
-from harness.metrics import nrmse
-from harness.reference_data import load_reference
-from harness.registry import available_backends
-from harness.runner import run_backend
+from harness.results.reference import load_reference
+from harness.run.registry import available_backends
+from harness.run.runner import run_backend
 from harness.spec import default_spec
+from harness.spec.cases import get_case
+from harness.verify.metrics import nrmse
 
 CHANNELS = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw")
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from harness.cases import Case
-    from harness.registry import Backend, SimOptions
     from harness.results import Result
+    from harness.run.registry import Backend, SimOptions
+    from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
 
@@ -34,7 +34,7 @@ def _version() -> str:
 
 
 def backends() -> list[Backend]:
-    from harness.registry import Backend
+    from harness.run.registry import Backend
 
     return [Backend(
         name="exudyn",

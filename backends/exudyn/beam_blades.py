@@ -38,7 +38,7 @@ import numpy as np
 from backends.exudyn import frames
 from backends.exudyn.modal_blades import BladeKinematics, hub_motion
 from backends.exudyn.turbine import TurbineModel, clamp
-from harness.structure.parameters import interp_stations
+from harness.physics.structure import interp_stations
 
 #: beam axes (x_b, y_b, z_b) = (j3, j1, j2) in pitched-frame components (columns), before the twist
 BEAM_AXES = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])

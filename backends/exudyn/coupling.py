@@ -1,5 +1,5 @@
-"""Loads applied once per step: aerodynamics (shared BEM, ``harness.aero``) and generator torque (shared
-ServoDyn simple VS law, ``harness.controller``).
+"""Loads applied once per step: aerodynamics (shared BEM, ``harness.physics.aero``) and generator torque (shared
+ServoDyn simple VS law, ``harness.physics.controller.simple_vs``).
 
 Scheme (loose coupling, the state at the start of step n drives the loads held over the step):
 
@@ -7,9 +7,9 @@ Scheme (loose coupling, the state at the start of step n drives the loads held o
    :meth:`BeamBlades.kinematics`): root, structural nodes, tip;
 2. AeroDyn-node motion by linear interpolation in undeflected span (OpenFAST's line-to-line motion mapping):
    positions, velocities and the elastic rotation vector; the node frame is the coned frame i rotated by that
-   rotation (ElastoDyn's n frame without pitch and twist, the frame :class:`harness.aero.RotorState` wants);
+   rotation (ElastoDyn's n frame without pitch and twist, the frame :class:`harness.physics.aero.RotorState` wants);
 3. ``RotorAero.evaluate`` (BEM with the previous step's inflow angles as warm start);
-4. line loads -> structural point loads with the shared :class:`harness.aero.transfer.LineToPointMap`
+4. line loads -> structural point loads with the shared :class:`harness.physics.mapping.LineToPointMap`
    (OpenFAST's Line2-to-Point load mapping: augmented line mesh, lumping, nearest node with transfer moment;
    per unit length, times the element length);
 5. generator torque ``T(t, GenSpeed)`` applied to the HSS coordinate as ``-T`` (its reaction through the
@@ -26,10 +26,10 @@ from typing import Any
 import numpy as np
 
 from backends.exudyn import frames
-from harness.aero.channels import NODE_UNITS
-from harness.aero.channels import ROTOR_UNITS as AERO_UNITS
-from harness.cases import Case
 from harness.errors import CaseError
+from harness.physics.aero.channels import NODE_UNITS
+from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 
@@ -45,12 +45,12 @@ def interpolation_matrix(x_from: np.ndarray, x_to: np.ndarray) -> np.ndarray:
 
 
 def load_aero(spec: TurbineSpec, case: Case) -> tuple[Any, Any]:
-    """The shared rotor aerodynamics and wind of ``case`` (``harness.aero.spec``)."""
+    """The shared rotor aerodynamics and wind of ``case`` (``harness.physics.aero.from_spec``)."""
     try:
-        from harness.aero.spec import rotor_aero_from_spec, wind_from_case
+        from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
     except ImportError as exc:
         raise CaseError(f"exudyn: case {case.name} needs aerodynamics, but the shared set-up "
-                        f"harness.aero.spec (rotor_aero_from_spec, wind_from_case) is not available: "
+                        f"harness.physics.aero.from_spec (rotor_aero_from_spec, wind_from_case) is not available: "
                         f"{exc}") from exc
     return rotor_aero_from_spec(spec), wind_from_case(case)
 
@@ -76,11 +76,11 @@ class StepLoads:
     def create(cls, model: Any, spec: TurbineSpec, case: Case) -> StepLoads:
         import exudyn.itemInterface as eii
 
-        from harness.controller import generator_torque_fn
+        from harness.physics.controller.simple_vs import generator_torque_fn
 
         out = cls(model=model, dt_out=case.sim.dt_out)
         if case.aero_enabled:
-            from harness.aero.transfer import LineToPointMap
+            from harness.physics.mapping import LineToPointMap
 
             out.aero, out.wind = load_aero(spec, case)
             out.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
@@ -98,8 +98,8 @@ class StepLoads:
         return self.aero is not None or self.gen_load is not None or self.torque_fn is not None
 
     def rotor_state(self, kin: Any) -> Any:
-        """:class:`harness.aero.RotorState` at AeroDyn's nodes from the blade line-mesh motion."""
-        from harness.aero.rotor import RotorState
+        """:class:`harness.physics.aero.RotorState` at AeroDyn's nodes from the blade line-mesh motion."""
+        from harness.physics.aero.rotor import RotorState
 
         if self._w is None:
             self._w = interpolation_matrix(kin.span, self.span_ad)

@@ -6,7 +6,7 @@ section 1).
 * yaw ``q_Yaw = NacYaw``;
 * tower ``q_TFA1 = TTDspFA`` and ``q_TSS1 = -TTDspSS`` (mode 2 gets the value only when mode 1 is off);
 * blades: ``(q_F1, q_E1)`` from OoPDefl/IPDefl with the pitched tip shapes (``InitBlDefl``,
-  :func:`harness.structure.parameters.initial_blade_modes`), ``q_F2 = 0``; pitch ``BlPitch``.
+  :func:`harness.physics.structure.initial_blade_modes`), ``q_F2 = 0``; pitch ``BlPitch``.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.cases import Case
-from harness.structure.parameters import TurbineParameters, initial_blade_modes
+from harness.physics.structure import TurbineParameters, initial_blade_modes
+from harness.spec.cases import Case
 
 
 @dataclass(frozen=True)

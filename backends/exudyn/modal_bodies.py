@@ -3,7 +3,7 @@
 The nodal floating frame of reference formulation with modal reduction (Zwoelfer and Gerstmayr, Acta
 Mechanica 2021; Exudyn ``ObjectFFRFreducedOrder``) needs a set of mesh nodes in the body frame, a nodal mass
 matrix and a mode basis ``Psi`` (3 displacement components per node and mode). This module supplies
-ElastoDyn's discretization (``design/elastodyn.md`` sections 3-4, ``harness.structure.parameters``):
+ElastoDyn's discretization (``design/elastodyn.md`` sections 3-4, ``harness.physics.structure``):
 
 * nodes at the element centres, each carrying ElastoDyn's element mass ``BElmntMass``/``TElmntMass`` as a
   point mass (no rotary inertia, as in ElastoDyn);
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.structure.parameters import BladeParameters, TowerParameters
+from harness.physics.structure import BladeParameters, TowerParameters
 
 #: Half-width (m) of the tower-top interface-node cross (any non-zero value gives the same rigid frame).
 TOWER_TOP_ARM = 1.0

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from backends.exudyn.modal_bodies import BLADE_MODES, TOWER_MODES
-from harness.cases import Case
-from harness.modal import Mode, modes_from_eigen
+from harness.physics.modal.modes import Mode, modes_from_eigen
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 ED_BLADE = {"F1": "F1", "F2": "F2", "E1": "E1"}

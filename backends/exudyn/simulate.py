@@ -21,12 +21,12 @@ from backends.exudyn.initial import initial_state
 from backends.exudyn.outputs import StructureSensors, output_rows, structure_channels
 from backends.exudyn.solver import SolverOptions, run
 from backends.exudyn.turbine import update_gravity_torque
-from harness.cases import Case
 from harness.errors import CaseError
-from harness.registry import SimOptions
+from harness.physics.structure import turbine_parameters
 from harness.results import Result
+from harness.run.registry import SimOptions
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
-from harness.structure.parameters import turbine_parameters
 
 OPTIONS = ("blades", "beam_elements", "spectral_radius")
 DEFAULT_BEAM_ELEMENTS = 24

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.structure.parameters import BladeParameters, TowerParameters
+from harness.physics.structure import BladeParameters, TowerParameters
 
 
 @dataclass(frozen=True)

@@ -44,8 +44,8 @@ from backends.exudyn import frames
 from backends.exudyn.initial import InitialState
 from backends.exudyn.modal_bodies import ModalBodyData, tower_body
 from backends.exudyn.stiffening import tower_gravity_stiffness
-from harness.cases import Case
-from harness.structure.parameters import TurbineParameters
+from harness.physics.structure import TurbineParameters
+from harness.spec.cases import Case
 
 
 @dataclass

@@ -5,13 +5,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from harness.registry import Backend
+    from harness.run.registry import Backend
 
 
 def backends() -> list[Backend]:
     from backends.kane_native.run import modes_for_case, run_case
-    from harness.registry import Backend
     from harness.results import kanewt_version
+    from harness.run.registry import Backend
 
     return [Backend(
         name="kane_native",

@@ -1,7 +1,7 @@
 """Aero-elastic coupling of kane_native with the shared aerodynamics and the shared generator controller.
 
 Scheme (documented in ``simulate.simulate``): OpenFAST's loose coupling. At the start of every step the
-structural state at ``t_n`` gives the motion of AeroDyn's blade nodes; the BEM (``harness.aero``) gives line
+structural state at ``t_n`` gives the motion of AeroDyn's blade nodes; the BEM (``harness.physics.aero``) gives line
 loads there, which are mapped onto ElastoDyn's 17 blade nodes conserving force and moment; the generator
 torque comes from the controller at the current generator speed and the yaw moment from ServoDyn's spring.
 Within the step these inputs are extrapolated linearly through ``t_{n-1}`` and ``t_n``, exactly as
@@ -23,19 +23,19 @@ import numpy as np
 from backends.kane_native.frames import cross, from_iec, smll_rot_trans_many, to_iec
 from backends.kane_native.model import I_BLADE0, I_GEAZ, NB, NDOF, KaneModel, Kinematics, Loads
 from backends.kane_native.simulate import build, simulate
-from harness.aero.channels import ROTOR_UNITS, aero_output_units
-from harness.aero.rotor import (
+from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
+from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
+from harness.physics.aero.rotor import (
     RotorAero,
     RotorResult,
     RotorState,
     SteadyWind,
     WarmStart,
 )
-from harness.aero.spec import rotor_aero_from_spec, wind_from_case
-from harness.aero.transfer import LineToPointMap
-from harness.cases import Case
-from harness.controller import SimpleVSController
+from harness.physics.controller.simple_vs import SimpleVSController
+from harness.physics.mapping import LineToPointMap
 from harness.results import Result
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 AERO_UNITS = {**ROTOR_UNITS, "GenTq": "(kN-m)", "GenPwr": "(kW)"}

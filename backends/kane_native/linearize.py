@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
-from harness.modal import Mode, modes_from_eigen
+from harness.physics.modal.modes import Mode, modes_from_eigen
 
 __all__ = ["Mode", "modes", "state_matrix"]
 

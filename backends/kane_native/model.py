@@ -35,7 +35,7 @@ import numpy as np
 
 from backends.kane_native.frames import cross, smll_rot_trans
 from harness.errors import SpecError
-from harness.structure.parameters import TurbineParameters
+from harness.physics.structure import TurbineParameters
 
 DOF_NAMES: tuple[str, ...] = ("TFA1", "TFA2", "TSS1", "TSS2", "Yaw", "GeAz", "DrTr", "B1F1", "B1E1", "B1F2",
                               "B2F1", "B2E1", "B2F2", "B3F1", "B3E1", "B3F2")

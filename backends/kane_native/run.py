@@ -7,11 +7,11 @@ import numpy as np
 from backends.kane_native.linearize import Mode, modes
 from backends.kane_native.model import NDOF
 from backends.kane_native.simulate import build, servo_loads, simulate
-from harness.cases import Case
-from harness.controller import generator_torque_fn
 from harness.errors import CaseError
-from harness.registry import SimOptions
+from harness.physics.controller.simple_vs import generator_torque_fn
 from harness.results import Result
+from harness.run.registry import SimOptions
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 OPTIONS = ("coupling", "axial_shortening")

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from backends.kane_native.fast import FastKane
-from backends.kane_native.integrate import ABM4, integrate_adaptive
 from backends.kane_native.model import (
     I_BLADE0,
     I_DRTR,
@@ -32,10 +31,11 @@ from backends.kane_native.model import (
     dofs_from_flags,
 )
 from backends.kane_native.outputs import STRUCTURAL_UNITS, structural_outputs
-from harness.cases import Case
 from harness.errors import CaseError, SimulationError
+from harness.physics.integrate import ABM4, integrate_adaptive
+from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
 from harness.results import Result
-from harness.structure.parameters import TurbineParameters, initial_blade_modes, turbine_parameters
+from harness.spec.cases import Case
 
 LoadFn = Callable[[float, np.ndarray, np.ndarray, Kinematics], Loads]
 
@@ -128,7 +128,7 @@ def simulate(spec, case: Case, progress: Callable[[float, float], None] | None =
         raise CaseError(f"coupling must be 'loose' or 'monolithic', found {coupling!r}")
     if case.aero_enabled and loads_fn is None:
         raise CaseError(f"case {case.name} has aero enabled; kane_native needs the aerodynamics module "
-                        "(harness.aero) for it")
+                        "(harness.physics.aero) for it")
     setup = setup or build(spec, case, params)
     model = setup.model
     fast = FastKane(model)

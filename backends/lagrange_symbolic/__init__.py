@@ -12,12 +12,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from harness.registry import Backend
+    from harness.run.registry import Backend
 
 
 def backends() -> list[Backend]:
-    from harness.registry import Backend
     from harness.results import kanewt_version
+    from harness.run.registry import Backend
 
     def lagrange(spec, case, options):
         from backends.lagrange_symbolic.simulate import simulate_case

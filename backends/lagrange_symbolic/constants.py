@@ -1,7 +1,7 @@
 """Named constants of the symbolic turbine: geometry, masses, stiffness and the shape integrals.
 
 Every number the equations need is a named symbol; its value is computed here, numerically, from
-:func:`harness.structure.parameters.turbine_parameters` (ElastoDyn's ``Coeff`` discretisation). The
+:func:`harness.physics.structure.turbine_parameters` (ElastoDyn's ``Coeff`` discretisation). The
 expressions therefore do not grow with the number of analysis nodes.
 
 Flexible bodies (tower, blades) are described by *shape integrals* (Schwertassek & Wallrapp's standard
@@ -37,7 +37,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.errors import SpecError
-from harness.structure.parameters import TurbineParameters
+from harness.physics.structure import TurbineParameters
 
 BLADE_MODES: tuple[str, ...] = ("F1", "E1", "F2")
 _PARAM_INDEX = {"F1": 0, "F2": 1, "E1": 2}

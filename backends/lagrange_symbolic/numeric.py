@@ -22,7 +22,7 @@ import numpy as np
 from backends.lagrange_symbolic.constants import constant_values
 from backends.lagrange_symbolic.dofsets import DOF_NAMES, ordered
 from harness.atomicio import atomic_write
-from harness.structure.parameters import TurbineParameters
+from harness.physics.structure import TurbineParameters
 
 _SOURCES = ("kinematics.py", "constants.py", "coords.py", "energy.py", "symlib.py", "derive.py",
             "derive_symengine.py", "derive_sympy.py", "codegen.py")
@@ -64,8 +64,8 @@ def constant_values_names() -> list[str]:
     """The names of all named constants in the order of the casadi ``p`` input (spec-independent)."""
     global _NAMES
     if _NAMES is None:
+        from harness.physics.structure import turbine_parameters
         from harness.spec import default_spec
-        from harness.structure.parameters import turbine_parameters
 
         _NAMES = list(constant_values(turbine_parameters(default_spec())))
     return list(_NAMES)

@@ -9,9 +9,9 @@
   ED.f90:9766) at the case's ``dt`` (or RK4 throughout), with ``q_GeAz`` wrapped after each step when
   ``q_GeAz + q_DrTr >= 2 pi`` (ED.f90:532).
 * Loads: gravity, structural stiffness and damping, drivetrain and ServoDyn's yaw spring-damper are in
-  the symbolic equations; the generator torque of the shared controller (``harness.controller``,
+  the symbolic equations; the generator torque of the shared controller (``harness.physics.controller.simple_vs``,
   ``VSContrl = 1``) is added as the generalized force ``-GBRatio T_gen`` on GeAz. Aerodynamic cases are
-  refused (the blade-load coupling to ``harness.aero`` is not part of this backend yet).
+  refused (the blade-load coupling to ``harness.physics.aero`` is not part of this backend yet).
 * Outputs (OpenFAST names and units, ``design/elastodyn.md`` section 10): ``Q_*``, ``QD_*``,
   ``OoPDefl1..3`` and ``IPDefl1..3`` (tip deflection in the coned frame), ``TipDzb1``, ``TTDspFA``,
   ``TTDspSS = -(q_TSS1 + q_TSS2)``, ``TTDspAx``, ``NacYaw``, ``RotSpeed`` = ``LSSTipVxa`` (rpm, includes
@@ -26,10 +26,10 @@ import numpy as np
 
 from backends.lagrange_symbolic.dofsets import ANGULAR_DOFS, DOF_NAMES, dofs_from_flags
 from backends.lagrange_symbolic.numeric import SymbolicModel
-from harness.cases import Case
 from harness.errors import CaseError
+from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
 from harness.results import Result
-from harness.structure.parameters import TurbineParameters, initial_blade_modes, turbine_parameters
+from harness.spec.cases import Case
 
 RPM = 30.0 / np.pi
 I_GEAZ, I_DRTR, I_YAW = DOF_NAMES.index("GeAz"), DOF_NAMES.index("DrTr"), DOF_NAMES.index("Yaw")
@@ -168,7 +168,7 @@ def simulate_case(spec, case: Case, backend: str, default_method: str, allowed: 
     n = len(act)
     torque = None
     if case.vscontrl == 1 and "GeAz" in dofs:
-        from harness.controller import generator_torque_fn
+        from harness.physics.controller.simple_vs import generator_torque_fn
 
         torque = generator_torque_fn(spec, case.vscontrl)
     gen_row = dofs.index("GeAz") if "GeAz" in dofs else -1

@@ -120,8 +120,8 @@ def main(argv: list[str] | None = None) -> int:
         nm.function.save(args.save)
     rhs = codegen.rhs_function(nm)
     from backends.lagrange_symbolic.constants import constant_values
+    from harness.physics.structure import turbine_parameters
     from harness.spec import default_spec
-    from harness.structure.parameters import turbine_parameters
 
     vals = constant_values(turbine_parameters(default_spec()))
     p = np.array([vals[k] for k in names])

@@ -10,7 +10,7 @@ interpolation kane_native uses, so both see the aerodynamics at the same points.
 the pitch is the case's BlPitch for the aerodynamics only (structurally the blades are unpitched).
 
 Generalized aerodynamic forces: the AeroDyn line loads are mapped onto the 17 structural nodes with
-:class:`harness.aero.transfer.LineToPointMap` (force- and moment-conserving, as for kane_native) and
+:class:`harness.physics.mapping.LineToPointMap` (force- and moment-conserving, as for kane_native) and
 projected with the model's partial velocities ``v_r`` of the structural nodes and the partial angular
 velocities ``w_r`` of the rotor frame (the blade elements do not rotate elastically):
 ``Q_r = sum_k sum_n (F_kn . v_r(k, n) + M_kn . w_r) dR``. In the literature model ``w_r = 0``.
@@ -21,12 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from backends.reduced.model import ReducedModel
-from harness.aero.channels import ROTOR_UNITS as AERO_UNITS
-from harness.aero.channels import aero_output_units as output_units
-from harness.aero.rotor import RotorAero, RotorResult, RotorState, SteadyWind, WarmStart
-from harness.aero.spec import rotor_aero_from_spec, wind_from_case
-from harness.aero.transfer import LineToPointMap
-from harness.cases import Case
+from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
+from harness.physics.aero.channels import aero_output_units as output_units
+from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
+from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, SteadyWind, WarmStart
+from harness.physics.mapping import LineToPointMap
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 

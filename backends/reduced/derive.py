@@ -35,7 +35,7 @@ polynomial in ``r, f`` (``a, b``), every monomial ``m r^i f^j`` is replaced by t
 ``B_ij = sum_n m_n r_n^i f_n^j`` (``m a^i b^j`` by ``T_ij``), computed numerically from the ElastoDyn
 discretisation (:mod:`backends.reduced.params`). Gravity (``-g N.z`` on every point) is kept; with no axial
 shortening and no rotation it does no work on any DOF and drops out. Generalized stiffness ``K`` and
-damping ``C`` are ElastoDyn's (``harness.structure.parameters``), acting as ``-K q - C u``.
+damping ``C`` are ElastoDyn's (``harness.physics.structure``), acting as ``-K q - C u``.
 
 ``tower_rotation=True`` derives a variant that is *not* the literature model: the tower-top frame ``T``
 turns with the first-mode slopes (``N -> T``: body rotations ``beta = phi'_SS(top) q_TSS`` about ``x`` and

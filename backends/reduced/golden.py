@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from harness.cases import get_case
-from harness.registry import SimOptions
+from harness.run.registry import SimOptions
 from harness.spec import default_spec
+from harness.spec.cases import get_case
 
 GOLDEN_DIR = Path(__file__).resolve().parents[2] / "reference" / "reduced"
 SHORT_TMAX = 20.0

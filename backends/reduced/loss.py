@@ -11,7 +11,7 @@ Runs (case ``rated_steady``, 100 s each, written as ``reports/loss_of_dynamics/<
   (GenDOF off), no yaw, no drivetrain torsion, no second modes (FlapDOF2, TwFADOF2, TwSSDOF2 off), no edge
   modes, no axial shortening, no shaft tilt and precone; and all of these together.
 
-Metrics (``harness.metrics``) on ``TTDspSS`` over ``t = 20..100 s``: mean, standard deviation, dominant
+Metrics (``harness.verify.metrics``) on ``TTDspSS`` over ``t = 20..100 s``: mean, standard deviation, dominant
 frequency (largest spectral peak) and the damping ratio of the side-to-side oscillation from
 ``damping_from_decay`` band-passed to ``0.2..0.45 Hz`` around the tower side-to-side frequency (least-squares
 fit of a damped sinusoid; the logarithmic decrement is reported too). A signal whose standard deviation
@@ -40,12 +40,12 @@ from typing import Any
 
 import numpy as np
 
-from harness.cases import Case, get_case
 from harness.errors import KanewtError
-from harness.metrics import damping_from_decay, dominant_frequency, nrmse
 from harness.results import Result, kanewt_version, read_out, write_out
 from harness.spec import default_spec
+from harness.spec.cases import Case, get_case
 from harness.spec.model import TurbineSpec
+from harness.verify.metrics import damping_from_decay, dominant_frequency, nrmse
 
 SCHEMA = "kanewt-loss-of-dynamics-1"
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
@@ -258,7 +258,7 @@ def static_ss_estimate(
     """The side-to-side mean from the rotor torque alone: the aerodynamic torque ``M_x`` about the shaft
     reaches the first side-to-side mode only through the tower-top slope, ``Q_TSS1 = phi'_SS1(top) M_x``, so
     ``TTDspSS ~ -phi_SS1(top) phi'_SS1(top) M_x / k_SS1`` (``k_SS1`` without gravity softening)."""
-    from harness.structure.parameters import turbine_parameters
+    from harness.physics.structure import turbine_parameters
 
     tp = turbine_parameters(spec).tower
     t = full.time
@@ -301,13 +301,13 @@ def ss_mode_with_generator(
     spec: TurbineSpec, case: Case, rotor_rpm: float, rel_step: float = 1e-6
 ) -> dict[str, Any] | None:
     """kane_native's side-to-side mode with ServoDyn's loads but no aerodynamics: the state matrix of
-    ``M du/dt = f(q, u, loads(q, u))`` with the generator torque law (``harness.controller``) and the yaw
+    ``M du/dt = f(q, u, loads(q, u))`` with the generator torque law (``simple_vs``) and the yaw
     spring, by central differences about zero deflection at rotor speed ``rotor_rpm``. In region 2 1/2 the
     torque ramp ``dT/dw_gen`` acts on the generator's speed relative to the nacelle, which the tower-top
     roll changes: a reaction torque on the nacelle that damps the roll."""
     from backends.kane_native.model import DOF_NAMES, I_GEAZ, NDOF
     from backends.kane_native.simulate import build, servo_loads
-    from harness.controller import SimpleVSController, generator_torque_fn
+    from harness.physics.controller.simple_vs import SimpleVSController, generator_torque_fn
 
     model = build(spec, case).model
     loads = servo_loads(model, generator_torque_fn(spec, case.vscontrl))
@@ -356,7 +356,7 @@ def modal_summary(spec: TurbineSpec, case: Case, rotor_rpm: float) -> dict[str, 
     from backends.kane_native.model import DOF_NAMES, I_GEAZ, NDOF
     from backends.kane_native.simulate import build
     from backends.reduced.model import ReducedModel
-    from harness.structure.parameters import turbine_parameters
+    from harness.physics.structure import turbine_parameters
 
     setup = build(spec, case)
     q0, u0 = np.zeros(NDOF), np.zeros(NDOF)
@@ -390,7 +390,7 @@ def run_one(
     run: Run, spec: TurbineSpec, base: Case, folder: Path, reuse: bool, log: Callable[[str], None] = print
 ) -> Result:
     """Simulate ``run`` (or read its stored file with ``reuse``), store its channels, return the result."""
-    from harness.runner import run_backend
+    from harness.run.runner import run_backend
 
     path = folder / f"{run.key}.out.gz"
     if reuse and path.is_file():
@@ -423,7 +423,7 @@ def load_runs(out_dir: Path) -> dict[str, Result]:
 
 def analyse(results: dict[str, Result], case_name: str = "rated_steady") -> dict[str, Any]:
     """The study's report from its runs (see :func:`study` for the schema)."""
-    from harness.reference_data import load_reference
+    from harness.results.reference import load_reference
 
     spec, base = default_spec(), get_case(case_name)
     ref = load_reference(case_name)

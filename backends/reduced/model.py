@@ -1,6 +1,6 @@
 """Numeric reduced model: parameters from the spec (shape integrals) and the generated equations.
 
-Parameters (``harness.structure.parameters``, ElastoDyn's ``Coeff`` discretisation, SI units):
+Parameters (``harness.physics.structure``, ElastoDyn's ``Coeff`` discretisation, SI units):
 
 * blade shape integrals ``B_ij = sum_n m_n r_n^i f_n^j`` over the 17 blade elements (element masses
   ``m_n`` = ``BElmntMass``, spans ``r_n`` from the root, ``f_n`` the first flap mode's twisted shape along
@@ -32,9 +32,9 @@ from backends.reduced.derive import (
     TOWER_DEGREES,
     equations,
 )
-from harness.cases import Case
 from harness.errors import CaseError
-from harness.structure.parameters import TurbineParameters
+from harness.physics.structure import TurbineParameters
+from harness.spec.cases import Case
 
 I_TFA1, I_TSS1, I_B1F1 = 0, 1, 2
 #: case DOF flag that switches each reduced DOF

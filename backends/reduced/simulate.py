@@ -23,16 +23,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-from backends.kane_native.integrate import ABM4
 from backends.reduced.coupling import ReducedAero, output_units
 from backends.reduced.derive import DOF_NAMES, NB, NDOF
 from backends.reduced.model import I_B1F1, I_TFA1, I_TSS1, ReducedModel
-from harness.cases import Case
 from harness.errors import CaseError, SimulationError
-from harness.registry import SimOptions
+from harness.physics.integrate import ABM4
+from harness.physics.structure import turbine_parameters
 from harness.results import Result
+from harness.run.registry import SimOptions
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
-from harness.structure.parameters import turbine_parameters
 
 OPTIONS = ("tower_rotation",)
 RPM = 30.0 / np.pi

@@ -4,7 +4,7 @@ index page linking every case.
 A case report shows, for each paper channel (``[paper]`` in ``reference/tolerances.toml``: OoPDefl1,
 IPDefl1, TTDspFA, TTDspSS, NacYaw, LSSTipVxa), the time history of every backend over the OpenFAST
 reference and the amplitude spectra (one row per channel, time left, spectrum right: the layout of the
-paper's Figs 6-11); the metrics table coloured by pass/fail (:mod:`harness.compare`), drift against the
+paper's Figs 6-11); the metrics table coloured by pass/fail (:mod:`harness.verify.compare`), drift against the
 golden metrics, free-decay frequency and damping, runtimes against OpenFAST's stored wall time and the
 latest benchmark run, the symbolic derivation cost, the loss-of-dynamics comparison when its results
 exist, and the provenance of every result. Everything is embedded: the page has no external resources.
@@ -21,15 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.atomicio import atomic_write
-from harness.compare import (
-    CompareError,
-    Comparison,
-    Outcome,
-    compare,
-    comparison_document,
-    drift_outcomes,
-)
-from harness.reference_data import load_reference
+from harness.paths import REFERENCE_DIR
 from harness.report import html as H
 from harness.report.figures import channel_row
 from harness.report.sections import (
@@ -40,7 +32,16 @@ from harness.report.sections import (
     runtime_html,
 )
 from harness.results import Result, kanewt_version
-from harness.tolerances import Tolerances, load_tolerances
+from harness.results.reference import load_reference
+from harness.verify.compare import (
+    CompareError,
+    Comparison,
+    Outcome,
+    compare,
+    comparison_document,
+    drift_outcomes,
+)
+from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["REPORT_FORMAT", "Entry", "CaseReport", "build_case_report", "build_index", "read_case_summary"]
 
@@ -83,7 +84,7 @@ def _now() -> str:
 
 
 def _git_commit() -> str:
-    from harness.runner import git_commit
+    from harness.run.runner import git_commit
 
     return git_commit()
 
@@ -282,7 +283,7 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
 
     cost_path = out_root / "derivation_cost.json"
     if not cost_path.is_file():  # the measured table stored with the project (backends/lagrange_symbolic/cost.py)
-        cost_path = Path(__file__).resolve().parents[2] / "reference" / "derivation" / "derivation_cost.json"
+        cost_path = REFERENCE_DIR / "derivation" / "derivation_cost.json"
     lod_path = out_root / "loss_of_dynamics.json"
     overall = "fail" if counts["fail"] or d_counts["fail"] or errors else ("pass" if comps else "skip")
     head = (f"<p>{H.badge(overall, overall.upper())} {counts['pass']} checks passed, "

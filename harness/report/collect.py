@@ -1,7 +1,7 @@
 """Gathering the results a report shows: from the results store, running what is missing.
 
 A report of case ``C`` with backends ``B1, B2, ...`` looks up each ``(spec, C, Bi, version, code)`` in
-the store (:mod:`harness.store`); only combinations not stored yet are simulated, so an unchanged setup
+the store (:mod:`harness.run.store`); only combinations not stored yet are simulated, so an unchanged setup
 never reruns.
 """
 
@@ -10,11 +10,11 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from harness.cases import Case, get_case
 from harness.errors import KanewtError
 from harness.report.build import CaseReport, Entry, build_case_report, build_index
-from harness.store import ResultStore, get_or_run, make_task
-from harness.tolerances import Tolerances, load_tolerances
+from harness.run.store import ResultStore, get_or_run, make_task
+from harness.spec.cases import Case, get_case
+from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["collect_entries", "report_cases"]
 

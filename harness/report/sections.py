@@ -7,7 +7,7 @@ Each loader returns ``None`` when its file does not exist (the section then says
   records, or ``{"runs": [...]}``, each with ``method`` (str), ``dofs`` (list of DOF names or a label),
   ``n_dof`` (int), ``derive_time_s`` (or ``derive_s``), ``ops_raw``, ``ops_cse`` (numbers, ``null`` or
   absent if not reached) and ``status`` (``"ok"``, ``"timeout"``, ``"skipped"``, ...).
-* ``<reports>/bench/bench-*.json``: the newest ``kanewt bench`` run (:mod:`harness.bench`).
+* ``<reports>/bench/bench-*.json``: the newest ``kanewt bench`` run (:mod:`harness.run.bench`).
 * ``<reports>/loss_of_dynamics.json``: the reduced-vs-full-vs-OpenFAST study of
   ``backends/reduced/loss.py`` (``"schema": "kanewt-loss-of-dynamics-1"``: models, NRMSE table, the
   paper's claim, ablations, findings), or generic rows ``{"cases": {CASE: {"note": str, "rows": [ROW]}}}``
@@ -21,11 +21,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from harness.bench import BenchRow, load_bench, stored_runs, summarise
 from harness.errors import KanewtError
 from harness.report.figures import derivation_cost_figure
 from harness.report.html import esc, img, table
-from harness.tolerances import Tolerances
+from harness.run.bench import BenchRow, load_bench, stored_runs, summarise
+from harness.verify.tolerances import Tolerances
 
 __all__ = [
     "LOSS_SCHEMA",

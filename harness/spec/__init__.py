@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.paths import REFERENCE_DIR
 from harness.spec.model import TurbineSpec, iter_fields
 
-DEFAULT_DIR = Path(__file__).resolve().parents[2] / "reference" / "nrel5mw"
+DEFAULT_DIR = REFERENCE_DIR / "nrel5mw"
 
 
 def default_spec_dir() -> Path:
@@ -41,7 +42,7 @@ def load_spec(path: str | Path | None = None, deck: str | Path | None = None) ->
     from harness.spec.validate import validate
 
     if deck is not None:
-        from harness.deck.openfast import read_deck
+        from harness.deck.reader import read_deck
 
         return validate(read_deck(deck).spec, str(deck))
     if path is not None:

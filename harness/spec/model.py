@@ -2,11 +2,11 @@
 
 Field names are the OpenFAST input names (ElastoDyn, ServoDyn, AeroDyn), units are SI and angles are
 stored in degrees exactly as the OpenFAST input files give them; the conversion to radians happens once,
-in :mod:`harness.structure.parameters` and in the aerodynamics set-up.
+in :mod:`harness.physics.structure` and in the aerodynamics set-up.
 
 Distributed properties are stored as the input files give them, *before* the adjustment factors
 (AdjBlMs, AdjFlSt, ...), which ElastoDyn applies when it reads them (ElastoDyn_IO ReadBladeFile /
-ReadTowerFile); :mod:`harness.structure.parameters` applies them.
+ReadTowerFile); :mod:`harness.physics.structure` applies them.
 
 Only three identical blades are represented (one :class:`BladeStructure`), which is the NREL 5MW case and
 what the 16-DOF model of the paper assumes.

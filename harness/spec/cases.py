@@ -34,10 +34,11 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import CaseError
+from harness.paths import REFERENCE_DIR
 
 DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "DrTrDOF", "GenDOF", "YawDOF", "TwFADOF1", "TwFADOF2",
              "TwSSDOF1", "TwSSDOF2")
-CASES_DIR = Path(__file__).resolve().parents[1] / "reference" / "cases"
+CASES_DIR = REFERENCE_DIR / "cases"
 
 
 @dataclass
@@ -204,7 +205,7 @@ def get_case(name_or_path: str | Path) -> Case:
 
 
 def case_from_deck(deck_case: Any) -> Case:
-    """The case an OpenFAST deck describes (see :class:`harness.deck.openfast.DeckCase`)."""
+    """The case an OpenFAST deck describes (see :class:`harness.deck.reader.DeckCase`)."""
     doc = {"name": Path(deck_case.sources.get("fst", "deck")).stem, "wind": deck_case.wind,
            "aero": {"enabled": deck_case.aero_enabled}, "dofs": deck_case.dofs, "initial": deck_case.initial,
            "control": {"VSContrl": deck_case.vscontrl},

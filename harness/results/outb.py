@@ -40,7 +40,8 @@ import numpy as np
 
 from harness.atomicio import atomic_write
 from harness.errors import KanewtError, OutFileError
-from harness.results import METADATA_PREFIX, Result, metadata_json, predictions_line, result_description
+from harness.results.metadata import METADATA_PREFIX, metadata_json, predictions_line, result_description
+from harness.results.result import Result
 
 __all__ = [
     "FMT_WITH_TIME",

@@ -12,7 +12,7 @@ coefficients ``c0 + c1 (alpha - A_m)`` serves every node without approximation.
 
 Angles of attack are wrapped into [-pi, pi) before lookup (AeroDyn reports and looks up
 alpha in that range).  A table that does not span the requested alpha raises
-:class:`~harness.aero.errors.AeroInputError` naming the node.
+:class:`~harness.physics.aero.errors.AeroInputError` naming the node.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from harness.aero.errors import AeroInputError, node_label
+from harness.physics.aero.errors import AeroInputError, node_label
 
 __all__ = ["Polar", "PolarSet", "wrap_angle"]
 

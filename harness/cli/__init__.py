@@ -41,8 +41,8 @@ _spec_opt = click.option("--spec", "spec_path", type=click.Path(), default=None,
 @_spec_opt
 def spec_show(deck: str | None, spec_path: str | None) -> None:
     """Print the mass and frequency summary the way ElastoDyn's .sum file does."""
+    from harness.physics.structure import turbine_parameters
     from harness.spec import load_spec, spec_hash
-    from harness.structure.parameters import turbine_parameters
 
     s = load_spec(spec_path, deck)
     p = turbine_parameters(s)
@@ -90,7 +90,7 @@ def cases() -> None:
 @cases.command("list")
 def cases_list() -> None:
     """List the built-in cases."""
-    from harness.cases import builtin_case_names, get_case
+    from harness.spec.cases import builtin_case_names, get_case
 
     for name in builtin_case_names():
         c = get_case(name)
@@ -106,7 +106,7 @@ def cases_show(case: str) -> None:
     """Print a case (built-in name or file) with every key explicit, as JSON."""
     import json
 
-    from harness.cases import get_case
+    from harness.spec.cases import get_case
 
     click.echo(json.dumps(get_case(case).to_dict(), indent=2))
 
@@ -115,7 +115,7 @@ def cases_show(case: str) -> None:
 @cli.command("backends")
 def backends_cmd() -> None:
     """List the registered backends."""
-    from harness.registry import available_backends, broken_backends
+    from harness.run.registry import available_backends, broken_backends
 
     for name, b in sorted(available_backends().items()):
         click.echo(f"{name:<20} {b.version():<12} {b.description}")
@@ -126,14 +126,14 @@ def backends_cmd() -> None:
 # --------------------------------------------------------------------------------------------- simulate
 def resolve_inputs(case: str | None, deck: str | None, spec_path: str | None):
     """The turbine and the case named on the command line (a deck also supplies its own case)."""
-    from harness.cases import case_from_deck, get_case
     from harness.spec import load_spec
+    from harness.spec.cases import case_from_deck, get_case
 
     spec_ = load_spec(spec_path, deck)
     if case is None:
         if deck is None:
             raise KanewtError("give --case NAME_OR_FILE (or --deck FILE.fst to use the deck's own case)")
-        from harness.deck.openfast import read_deck
+        from harness.deck.reader import read_deck
 
         return spec_, case_from_deck(read_deck(deck).case)
     return spec_, get_case(case)
@@ -151,7 +151,7 @@ def resolve_inputs(case: str | None, deck: str | None, spec_path: str | None):
 def simulate(backend_name: str, case: str | None, deck: str | None, spec_path: str | None, out: str,
              tmax: float | None, options: tuple[str, ...], quiet: bool) -> None:
     """Run one backend on one case and write an OpenFAST-style .out file."""
-    from harness.runner import run_backend
+    from harness.run.runner import run_backend
 
     spec_, case_ = resolve_inputs(case, deck, spec_path)
     if tmax is not None:
@@ -193,7 +193,7 @@ def modes_cmd(backend_name: str, case: str, deck: str | None, spec_path: str | N
     import json
 
     from harness.atomicio import atomic_write
-    from harness.registry import get_backend
+    from harness.run.registry import get_backend
 
     backend = get_backend(backend_name)
     if backend.modes is None:
@@ -213,7 +213,7 @@ def modes_cmd(backend_name: str, case: str, deck: str | None, spec_path: str | N
 
 def _attach_commands() -> None:
     """The harness commands (compare, report, nightly, bench) and the symbolic derivation command."""
-    from harness.cli_harness import COMMANDS
+    from harness.cli.verify import COMMANDS
 
     for command in COMMANDS:
         cli.add_command(command)

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from harness.aero.errors import AeroInputError
+from harness.physics.aero.errors import AeroInputError
 
 FloatArray = NDArray[np.float64]
 

@@ -32,7 +32,8 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import KanewtError
-from harness.tolerances import Tolerances, load_tolerances
+from harness.paths import REPO_ROOT
+from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = [
     "REGRESSION_THRESHOLD",
@@ -52,7 +53,7 @@ __all__ = [
 #: A median this much slower (relative) than the previous run is flagged.
 REGRESSION_THRESHOLD = 0.10
 
-_REPO = Path(__file__).resolve().parents[1]
+_REPO = REPO_ROOT
 
 
 def benchmarks_dir() -> Path:

@@ -35,10 +35,11 @@ from pathlib import Path
 from typing import Any
 
 from harness.atomicio import atomic_write
-from harness.cases import Case, case_from_dict
 from harness.errors import KanewtError, OutFileError
-from harness.registry import Backend, SimOptions, get_backend
+from harness.paths import REPO_ROOT
 from harness.results import Result, kanewt_version, load_result, write_out, write_outb
+from harness.run.registry import Backend, SimOptions, get_backend
+from harness.spec.cases import Case, case_from_dict
 
 __all__ = [
     "STORE_FORMAT",
@@ -57,11 +58,10 @@ __all__ = [
 STORE_FORMAT = "kanewt-store-1"
 
 #: Harness sources (relative to the repository root) every backend's results depend on.
-SIMULATION_SOURCES = ("harness/structure", "harness/aero", "harness/spec", "harness/deck",
-                      "harness/cases.py", "harness/controller.py", "harness/runner.py", "harness/registry.py",
-                      "harness/results.py", "harness/outb.py")
+SIMULATION_SOURCES = ("harness/physics", "harness/spec", "harness/deck", "harness/results",
+                      "harness/run/runner.py", "harness/run/registry.py")
 
-_ROOT = Path(__file__).resolve().parents[1]
+_ROOT = REPO_ROOT
 
 
 def default_store_root() -> Path:
@@ -272,8 +272,8 @@ def _now() -> str:
 
 
 def _run(task: Task) -> Result:
-    """Simulate ``task``; registry backends go through :func:`harness.runner.run_backend`."""
-    from harness.runner import check_finite, git_commit, run_backend
+    """Simulate ``task``; registry backends go through :func:`harness.run.runner.run_backend`."""
+    from harness.run.runner import check_finite, git_commit, run_backend
     from harness.spec import load_spec, spec_hash
 
     spec = load_spec(task.spec_path)

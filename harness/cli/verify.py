@@ -4,7 +4,7 @@ Each is a :class:`click.Command` the main group (``harness.cli``) attaches; exit
 contract: 0 success, 1 a comparison, gate or benchmark regression failed, 2 bad input (a
 :class:`harness.errors.KanewtError`, printed on one line by ``harness.cli.main``).
 
-Running this module (``python -m harness.cli_harness COMMAND ...``) gives the same commands in a small
+Running this module (``python -m harness.cli.verify COMMAND ...``) gives the same commands in a small
 stand-alone group with the same error handling, which the nightly tests use as a subprocess.
 """
 
@@ -78,12 +78,12 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channel
     check fails its tolerance.
     """
     from harness.atomicio import atomic_write
-    from harness.cases import get_case
-    from harness.compare import compare as run_compare
-    from harness.compare import comparison_document, drift_outcomes, format_table, write_golden
-    from harness.reference_data import load_reference
     from harness.results import load_result
-    from harness.tolerances import load_tolerances
+    from harness.results.reference import load_reference
+    from harness.spec.cases import get_case
+    from harness.verify.compare import compare as run_compare
+    from harness.verify.compare import comparison_document, drift_outcomes, format_table, write_golden
+    from harness.verify.tolerances import load_tolerances
 
     tol = load_tolerances(tol_path)
     case = get_case(case_name)
@@ -106,8 +106,8 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channel
                 raise KanewtError(f"{item} is a result of case {got}, not {case.name}")
             results.append((str(res.metadata.get("backend") or Path(item).name), res))
         else:
-            from harness.registry import get_backend
-            from harness.runner import run_backend
+            from harness.run.registry import get_backend
+            from harness.run.runner import run_backend
             from harness.spec import default_spec
 
             get_backend(item)  # a clear error for an unknown name before anything runs
@@ -165,10 +165,10 @@ def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, bac
     Results come from the results store; only (spec, case, backend, version) combinations not stored yet
     are simulated. Exits 1 when a check fails.
     """
-    from harness.reference_data import reference_cases
-    from harness.registry import available_backends
     from harness.report import report_cases
-    from harness.store import ResultStore
+    from harness.results.reference import reference_cases
+    from harness.run.registry import available_backends
+    from harness.run.store import ResultStore
 
     if all_cases:
         names = reference_cases()
@@ -202,8 +202,8 @@ def nightly(ctx: click.Context, matrix_path: str | None, scheduler: str | None, 
 
     Finished tasks are kept in the results store, so an interrupted run resumes where it stopped.
     """
-    from harness.nightly import load_matrix, run_nightly
-    from harness.store import ResultStore
+    from harness.run.nightly import load_matrix, run_nightly
+    from harness.run.store import ResultStore
 
     matrix = load_matrix(matrix_path)
     summary = run_nightly(matrix, ResultStore(store_dir), scheduler=scheduler, workers=workers,
@@ -228,7 +228,7 @@ def nightly(ctx: click.Context, matrix_path: str | None, scheduler: str | None, 
 def bench(ctx: click.Context, do_compare: bool, out_dir: str | None, select: str | None, tmax: float | None,
           no_run: bool, threshold: float | None) -> None:
     """Run the pytest-benchmark suite (benchmarks/) and store its JSON with machine info."""
-    from harness.bench import (
+    from harness.run.bench import (
         REGRESSION_THRESHOLD,
         compare_runs,
         default_bench_dir,

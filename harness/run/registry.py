@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, Any
 from harness.errors import KanewtError
 
 if TYPE_CHECKING:
-    from harness.cases import Case
     from harness.results import Result
+    from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
 BACKEND_PACKAGES = ("backends.kane_native", "backends.exudyn", "backends.lagrange_symbolic", "backends.reduced")

@@ -20,12 +20,12 @@ Matrix file (TOML; relative paths are relative to the matrix file)::
 
 Without a matrix: every registered backend x every reference case, at the cases' own settings.
 
-Each task runs :func:`harness.store.execute` on a worker of a ``dask.distributed`` cluster (by default a
+Each task runs :func:`harness.run.store.execute` on a worker of a ``dask.distributed`` cluster (by default a
 ``LocalCluster(n_workers=N, threads_per_worker=1, processes=True)`` on 127.0.0.1, or an existing scheduler)
 and writes its result atomically to the results store; tasks already recorded are skipped, so a run that
 is killed part-way resumes without recomputing or losing finished work. A crash, a non-finite result or a
 worker that dies is recorded as ``failed`` with its message and does not stop the other tasks. At the end
-the gates (tolerances and golden drift, :mod:`harness.compare`) are evaluated for every result with an
+the gates (tolerances and golden drift, :mod:`harness.verify.compare`) are evaluated for every result with an
 OpenFAST reference, the reports are rebuilt from the store and a summary is printed.
 """
 
@@ -42,11 +42,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.cases import Case, case_from_dict, get_case
-from harness.compare import CompareError, Outcome, compare, drift_outcomes
 from harness.errors import KanewtError
-from harness.store import ResultStore, Task, make_task, resolve_backend
-from harness.tolerances import Tolerances, load_tolerances
+from harness.run.store import ResultStore, Task, make_task, resolve_backend
+from harness.spec.cases import Case, case_from_dict, get_case
+from harness.verify.compare import CompareError, Outcome, compare, drift_outcomes
+from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["MatrixError", "MatrixEntry", "Matrix", "TaskState", "NightlySummary", "default_matrix",
            "load_matrix", "plan", "run_nightly"]
@@ -99,8 +99,8 @@ def _case(name: str, override: Any, where: str, base_dir: Path | None) -> Case:
 
 def default_matrix() -> Matrix:
     """Every registered backend x every OpenFAST reference case, at the cases' own settings."""
-    from harness.reference_data import reference_cases
-    from harness.registry import available_backends
+    from harness.results.reference import reference_cases
+    from harness.run.registry import available_backends
 
     entries = [MatrixEntry(b, get_case(c)) for b in sorted(available_backends()) for c in reference_cases()]
     return Matrix(path=None, spec_path=None, entries=entries)
@@ -134,7 +134,7 @@ def load_matrix(path: str | Path | None) -> Matrix:
             raise MatrixError(f"{p}: plugin[{i}] needs a 'module' string")
         mod = local(pl["module"])
         plugins.append(mod)
-        from harness.store import _load_plugin_module
+        from harness.run.store import _load_plugin_module
 
         fn = getattr(_load_plugin_module(mod), "backends", None)
         if not callable(fn):
@@ -142,8 +142,8 @@ def load_matrix(path: str | Path | None) -> Matrix:
         for b in fn():
             plugin_backends[b.name] = mod
 
-    from harness.reference_data import reference_cases
-    from harness.registry import available_backends
+    from harness.results.reference import reference_cases
+    from harness.run.registry import available_backends
 
     def all_backends() -> list[str]:
         return sorted(set(available_backends()) | set(plugin_backends))
@@ -242,7 +242,7 @@ def _execute_all(pending: Sequence[TaskState], store: ResultStore, scheduler: st
                  echo: Callable[[str], None]) -> None:
     from distributed import as_completed
 
-    from harness.store import execute
+    from harness.run.store import execute
 
     client, cluster = _cluster(scheduler, workers)
     try:
@@ -275,7 +275,7 @@ def _execute_all(pending: Sequence[TaskState], store: ResultStore, scheduler: st
 
 def _gates(states: Sequence[TaskState], store: ResultStore,
            tol: Tolerances) -> tuple[list[Outcome], list[str]]:
-    from harness.reference_data import load_reference, reference_cases
+    from harness.results.reference import load_reference, reference_cases
 
     refs = set(reference_cases())
     outcomes: list[Outcome] = []
@@ -304,8 +304,8 @@ def _gates(states: Sequence[TaskState], store: ResultStore,
 
 def _rebuild_reports(states: Sequence[TaskState], store: ResultStore, reports_dir: Path, tol: Tolerances,
                      echo: Callable[[str], None]) -> list[Any]:
-    from harness.reference_data import reference_cases
     from harness.report import Entry, build_case_report, build_index
+    from harness.results.reference import reference_cases
 
     refs = set(reference_cases())
     best: dict[tuple[str, str], TaskState] = {}

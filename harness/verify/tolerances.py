@@ -48,7 +48,7 @@ __all__ = [
 #: Value of the top-level ``format`` key.
 FORMAT = "kanewt-tolerances-1"
 
-#: Metric names a check may use (computed by :mod:`harness.compare`).
+#: Metric names a check may use (computed by :mod:`harness.verify.compare`).
 METRICS = ("nrmse", "rms_error", "max_abs_error", "mean_error", "std_error", "correlation", "mean_rel_error",
            "dominant_peak_rel_error", "peak_freq_rel_error", "decay_freq_rel_error", "decay_zeta_error")
 

@@ -1,22 +1,22 @@
 """The comparison engine: results against the OpenFAST reference, metric by metric, with tolerances.
 
 :func:`compare` aligns a result with the reference (same channel names and units, common time grid over
-the overlap; :func:`harness.metrics.align`), computes per channel and window
+the overlap; :func:`harness.verify.metrics.align`), computes per channel and window
 
-* the error statistics of :func:`harness.metrics.channel_metrics` -- NRMSE (RMS error over the window /
+* the error statistics of :func:`harness.verify.metrics.channel_metrics` -- NRMSE (RMS error over the window /
   reference max - min over the *whole* reference record), RMS, max abs, mean and std error, Pearson r;
 * ``mean_rel_error = (mean(x) - mean(ref)) / |mean(ref)|``;
-* the three largest spectral peaks of the mean-removed reference (:func:`harness.metrics.spectral_peaks`)
+* the three largest spectral peaks of the mean-removed reference (:func:`harness.verify.metrics.spectral_peaks`)
   and, for each, the largest result peak within ``PEAK_BAND`` (0.8..1.25) times its frequency, with the
   relative frequency error; ``dominant_peak_rel_error`` is that of the largest reference peak (matching
   by band keeps the error meaningful when two peaks of similar size swap rank);
 * for free decays, frequency and damping ratio by the logarithmic decrement of the signal band-passed
-  around the dominant reference peak (:func:`harness.metrics.damping_from_decay`, method (a); the
+  around the dominant reference peak (:func:`harness.verify.metrics.damping_from_decay`, method (a); the
   damped-sinusoid fit, method (b), is kept as ``decay_zeta_fit``): ``decay_freq_rel_error`` and
   ``decay_zeta_error = zeta - zeta_ref`` (fraction of critical);
-* the Welch PSD of both signals (:func:`harness.metrics.welch_psd`, JSON only),
+* the Welch PSD of both signals (:func:`harness.verify.metrics.welch_psd`, JSON only),
 
-and evaluates every check the tolerance file (:mod:`harness.tolerances`) declares for the backend and case.
+and evaluates every check the tolerance file (:mod:`harness.verify.tolerances`) declares for the backend and case.
 Golden metrics (``reference/golden/``) pin the values of those checks so a backend's drift is noticed
 even where the reference tolerance is far away (:func:`drift_outcomes`).
 """
@@ -36,9 +36,9 @@ import numpy as np
 
 from harness.atomicio import atomic_write
 from harness.errors import KanewtError
-from harness.metrics import align, channel_metrics, damping_from_decay, spectral_peaks, welch_psd
 from harness.results import Result
-from harness.tolerances import CaseTolerances, Check, Tolerances, load_tolerances, window_label
+from harness.verify.metrics import align, channel_metrics, damping_from_decay, spectral_peaks, welch_psd
+from harness.verify.tolerances import CaseTolerances, Check, Tolerances, load_tolerances, window_label
 
 __all__ = [
     "PEAK_BAND",
@@ -131,7 +131,7 @@ def _decay(t: np.ndarray, x: np.ndarray, r: np.ndarray, f0: float, dt: float) ->
     """Logarithmic-decrement frequency and damping of result and reference about the reference peak ``f0``.
 
     Both signals are band-passed to ``DECAY_BAND`` times ``f0`` and ``DECAY_TRIM_PERIODS`` periods of the
-    lower band edge are dropped at both ends (:func:`harness.metrics.damping_from_decay`); on synthetic
+    lower band edge are dropped at both ends (:func:`harness.verify.metrics.damping_from_decay`); on synthetic
     two-mode decays (zeta 0.5-5 %) this recovers zeta within 0.2 % and the frequency within 0.01 %.
     The damped-sinusoid fit of the same function is kept as ``decay_zeta_fit`` (a few per cent there).
     """
@@ -282,9 +282,9 @@ def compare(result: Result, ref: Result, *, case: str, backend: str | None = Non
 
     Args:
         result: the result under test; ``backend`` defaults to ``result.metadata["backend"]``.
-        ref: the OpenFAST reference (:func:`harness.reference_data.load_reference`).
+        ref: the OpenFAST reference (:func:`harness.results.reference.load_reference`).
         case: case name, selects the tolerances.
-        tolerances: parsed tolerance file (default :func:`harness.tolerances.load_tolerances`).
+        tolerances: parsed tolerance file (default :func:`harness.verify.tolerances.load_tolerances`).
         channels: channels of the informational metrics (default: the paper channels); also restricts
             the checks to these channels when given.
         window: ``(t0, t1)`` s. Informational metrics are taken over it (default: the whole overlap);

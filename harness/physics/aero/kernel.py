@@ -1,10 +1,10 @@
-"""Numba-compiled per-node version of :func:`harness.aero.bem.bem_solve` (same algorithm).
+"""Numba-compiled per-node version of :func:`harness.physics.aero.bem.bem_solve` (same algorithm).
 
-The numpy implementation in :mod:`harness.aero.bem` is the reference: it is vectorised over
+The numpy implementation in :mod:`harness.physics.aero.bem` is the reference: it is vectorised over
 nodes but pays numpy's per-call overhead (~90 us per residual evaluation of 57 nodes).  This
 module evaluates the identical equations node by node in compiled code (AeroDyn itself loops
 over nodes the same way in ``UpdatePhi``/``BEMT_UnCoupledSolve``).  The formulas and the
-region/bracketing logic are documented in :mod:`harness.aero.bem`; tests check that both
+region/bracketing logic are documented in :mod:`harness.physics.aero.bem`; tests check that both
 implementations agree.  Status codes: ``-1`` success, ``j >= 0`` node ``j`` (flat index) hit
 an angle of attack outside its polar.
 """

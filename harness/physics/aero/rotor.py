@@ -3,7 +3,7 @@
 One aero model serves all backends, so differences between backends come from the structure
 alone.  A backend describes the instantaneous rotor with a :class:`RotorState` (node positions,
 velocities and frames at AeroDyn's blade nodes), :meth:`RotorAero.evaluate` solves the BEM
-(:mod:`harness.aero.bem`) and returns distributed loads plus AeroDyn-named outputs.
+(:mod:`harness.physics.aero.bem`) and returns distributed loads plus AeroDyn-named outputs.
 
 Conventions (OpenFAST / ElastoDyn, stated once for all arrays here)
 --------------------------------------------------------------------
@@ -65,9 +65,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from harness.aero.bem import BEMOptions, BEMSolution, Stations, bem_solve
-from harness.aero.errors import AeroInputError, node_label
-from harness.aero.polars import PolarSet, wrap_angle
+from harness.physics.aero.bem import BEMOptions, BEMSolution, Stations, bem_solve
+from harness.physics.aero.errors import AeroInputError, node_label
+from harness.physics.aero.polars import PolarSet, wrap_angle
 
 __all__ = [
     "SteadyWind",
@@ -278,7 +278,7 @@ def transfer_line_loads(
     """Map line loads at the aero nodes onto structural nodes, conserving force and moment.
 
     As OpenFAST maps AeroDyn's Line2 load mesh onto ElastoDyn's blade point mesh
-    (``Transfer_Line2_to_Point``, see :class:`harness.aero.transfer.LineToPointMap`): the line mesh
+    (``Transfer_Line2_to_Point``, see :class:`harness.physics.mapping.LineToPointMap`): the line mesh
     is augmented with the projections of the structural nodes, the piecewise-linear loads are lumped
     onto the augmented nodes (:func:`lump_line_loads`), each lumped load is carried to the *nearest*
     structural node with the transfer moment (p_aero - p_struct) x F, and the point loads are divided
@@ -327,7 +327,7 @@ def transfer_line_loads(
             f"transfer_line_loads: structural element lengths must be {q.shape[0]} positive "
             f"values, found {np.round(dr, 6).tolist()}"
         )
-    from harness.aero.transfer import LineToPointMap
+    from harness.physics.mapping import LineToPointMap
 
     lmap = LineToPointMap(p @ ax, q @ ax, dr)
     return lmap(p, f, m, q)
@@ -357,13 +357,13 @@ class RotorAero:
     span, chord, twist_deg, af_index:
         AeroDyn blade table (BlSpn m from the root, BlChord m, BlTwist deg, BlAFID - 1 0-based).
     polars:
-        :class:`~harness.aero.polars.PolarSet` indexed by ``af_index``.
+        :class:`~harness.physics.aero.polars.PolarSet` indexed by ``af_index``.
     hub_radius:
         HubRad (m): the blade root lies ``hub_radius`` from the apex along the blade axis.
     n_blades, rho:
         Number of blades, air density (kg/m^3).
     options:
-        :class:`~harness.aero.bem.BEMOptions` (AeroDyn switches).
+        :class:`~harness.physics.aero.bem.BEMOptions` (AeroDyn switches).
     out_nodes:
         1-based AeroDyn nodes reported as ``B{k}N{m}...`` channels (default the reference ``BlOutNd``).
     """

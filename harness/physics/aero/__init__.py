@@ -1,14 +1,14 @@
 """Aerodynamics shared by all structural backends: AeroDyn-v15-style BEM (Ning 2014).
 
-* :mod:`harness.aero.polars` -- airfoil tables, exact vectorised linear interpolation.
-* :mod:`harness.aero.bem` -- Ning's guaranteed-convergence BEM with AeroDyn's rules.
-* :mod:`harness.aero.rotor` -- rotor kinematics in, distributed loads and AeroDyn outputs out.
+* :mod:`harness.physics.aero.polars` -- airfoil tables, exact vectorised linear interpolation.
+* :mod:`harness.physics.aero.bem` -- Ning's guaranteed-convergence BEM with AeroDyn's rules.
+* :mod:`harness.physics.aero.rotor` -- rotor kinematics in, distributed loads and AeroDyn outputs out.
 """
 
-from harness.aero.bem import BEMOptions, BEMSolution, Stations, bem_solve, solve_phi
-from harness.aero.errors import AeroInputError
-from harness.aero.polars import Polar, PolarSet
-from harness.aero.rotor import (
+from harness.physics.aero.bem import BEMOptions, BEMSolution, Stations, bem_solve, solve_phi
+from harness.physics.aero.errors import AeroInputError
+from harness.physics.aero.polars import Polar, PolarSet
+from harness.physics.aero.rotor import (
     RotorAero,
     RotorResult,
     RotorState,

@@ -46,7 +46,7 @@ This module follows the AeroDyn v15 implementation of that method (OpenFAST v5, 
     (tan(chi/2) replaced by sign(chi) when |chi| > pi/2).  chi0 is the angle between the
     rotor axis and the disk-averaged relative wind, psi_s the skew azimuth of the blade
     (90 deg where the blade points to the downwind side of the skewed wake, see
-    :mod:`harness.aero.rotor`), r the node's distance from the rotor axis, R the largest r of
+    :mod:`harness.physics.aero.rotor`), r the node's distance from the rotor axis, R the largest r of
     that blade.
 
 ``check_turnOffBEMT`` -> :func:`low_tsr_weight`
@@ -71,8 +71,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from harness.aero.errors import AeroInputError, node_label
-from harness.aero.polars import PolarSet, wrap_angle
+from harness.physics.aero.errors import AeroInputError, node_label
+from harness.physics.aero.polars import PolarSet, wrap_angle
 
 __all__ = [
     "BEMOptions",
@@ -116,7 +116,7 @@ class BEMOptions:
     (AeroDyn's ``IndToler``; AeroDyn's default is 5e-10, the harness uses 1e-10).
     ``skew_factor`` is ``SkewRedistrFactor`` (default 15 pi / 32).  ``backend`` selects the
     implementation of :func:`bem_solve`: ``"numpy"`` (vectorised reference), ``"numba"``
-    (compiled per-node kernel :mod:`harness.aero._kernel`, same equations) or ``"auto"``
+    (compiled per-node kernel :mod:`harness.physics.aero.kernel`, same equations) or ``"auto"``
     (numba when it can be imported).
     """
 
@@ -777,7 +777,7 @@ def _use_numba(backend: str) -> bool:
         return False
     if _NUMBA is None:
         try:
-            from harness.aero import _kernel  # noqa: F401
+            from harness.physics.aero import kernel  # noqa: F401
 
             _NUMBA = True
         except ImportError:
@@ -802,8 +802,8 @@ def _bem_solve_numba(
     phi_prev: ArrayLike | None,
     valid_prev: ArrayLike | None,
 ) -> BEMSolution:
-    """:func:`bem_solve` through the compiled per-node kernel :func:`harness.aero._kernel.bem_kernel`."""
-    from harness.aero._kernel import bem_kernel
+    """:func:`bem_solve` through the compiled per-node kernel :func:`harness.physics.aero.kernel.bem_kernel`."""
+    from harness.physics.aero.kernel import bem_kernel
 
     shape = st.chord.shape
     nodes = np.empty((11,) + shape)

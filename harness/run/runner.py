@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from harness.cases import Case
 from harness.errors import SimulationError
-from harness.progress import progress_bar
-from harness.registry import SimOptions, get_backend
 from harness.results import Result, kanewt_version
+from harness.run.progress import progress_bar
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import spec_hash
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 

@@ -3,7 +3,7 @@ airfoil, InflowWind and ServoDyn files it names.
 
 It returns a :class:`~harness.spec.model.TurbineSpec` (the turbine) and a :class:`DeckCase` (what the deck
 says about the simulation: DOF flags, initial conditions, wind, control, time step), which
-:mod:`harness.cases` turns into a kanewt case. Every variable is read in the order of the current input
+:mod:`harness.spec.cases` turns into a kanewt case. Every variable is read in the order of the current input
 format and its name is checked (see :mod:`harness.deck.lines`), so a file in another format version, a
 missing line or a typo fails with the file, the line and the variable expected.
 
@@ -34,7 +34,7 @@ KANEWT_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "DrTrDOF", "GenDOF", "Yaw
 
 @dataclass
 class DeckCase:
-    """Simulation settings found in the deck, in kanewt case-file terms (see :mod:`harness.cases`)."""
+    """Simulation settings found in the deck, in kanewt case-file terms (see :mod:`harness.spec.cases`)."""
 
     title: str
     dofs: dict[str, bool]

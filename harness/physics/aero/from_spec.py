@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.aero.bem import BEMOptions
-from harness.aero.polars import Polar, PolarSet
-from harness.aero.rotor import RotorAero, SteadyWind
-from harness.cases import Case
+from harness.physics.aero.bem import BEMOptions
+from harness.physics.aero.polars import Polar, PolarSet
+from harness.physics.aero.rotor import RotorAero, SteadyWind
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 

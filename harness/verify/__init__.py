@@ -1,0 +1,1 @@
+"""Verification: metrics, comparison against references, tolerances, golden values and gates."""
