@@ -21,13 +21,11 @@ from harness.verify.compare import (
     CompareError,
     check_compatible,
     compare,
-    drift_outcomes,
     format_table,
-    load_golden,
     window_metrics,
-    write_golden,
 )
-from harness.verify.tolerances import TolerancesError, load_tolerances, parse_tolerances
+from harness.verify.golden import drift_outcomes, load_golden, write_golden
+from harness.verify.tolerances import TolerancesError, load_tolerances, parse_tolerances, window_label
 
 CASE = "free_decay_parked"
 
@@ -223,6 +221,7 @@ window = "full"
 
 
 def test_shipped_tolerances_hold_the_issue_numbers() -> None:
+    """The issues' accuracy targets are ceilings: no shipped bound is looser than the number an issue set."""
     tol = load_tolerances()
     fd = tol.case("free_decay_parked")
     assert fd.kind == "free_decay" and fd.ci_tmax == 20.0
@@ -235,17 +234,17 @@ def test_shipped_tolerances_hold_the_issue_numbers() -> None:
         return hits[0]
 
     for case in ("free_decay_parked", "free_decay_spinning"):
-        assert bound(case, "kane_native", "OoPDefl1", "nrmse") == 0.02
-        assert bound(case, "kane_native", "NacYaw", "nrmse") == 0.05
-        assert bound(case, "kane_native", "Q_B1F1", "nrmse") == 0.02
-        assert bound(case, "kane_native", "Q_B1F1", "dominant_peak_rel_error") == 0.005
-        assert bound(case, "exudyn", "TTDspSS", "nrmse") == 0.03
-        assert bound(case, "exudyn", "Q_TFA1", "dominant_peak_rel_error") == 0.01
-    assert bound("rated_steady", "kane_native", "TTDspFA", "nrmse", "20..100 s") == 0.01
-    assert bound("rated_steady", "kane_native", "NacYaw", "nrmse", "20..100 s") == 0.03
-    assert bound("rated_steady", "kane_native", "GenPwr", "mean_rel_error", "20..100 s") == 0.01
-    assert bound("rated_steady", "kane_native", "Q_DrTr", "nrmse") == 0.03
-    assert bound("rigid_rated_aero", "kane_native", "RtAeroCt", "mean_rel_error", "last 5 s") == 0.005
+        assert bound(case, "kane_native", "OoPDefl1", "nrmse") <= 0.02
+        assert bound(case, "kane_native", "NacYaw", "nrmse") <= 0.05
+        assert bound(case, "kane_native", "Q_B1F1", "nrmse") <= 0.02
+        assert bound(case, "kane_native", "Q_B1F1", "dominant_peak_rel_error") <= 0.005
+        assert bound(case, "exudyn", "TTDspSS", "nrmse") <= 0.03
+        assert bound(case, "exudyn", "Q_TFA1", "dominant_peak_rel_error") <= 0.01
+    assert bound("rated_steady", "kane_native", "TTDspFA", "nrmse", "20..100 s") <= 0.01
+    assert bound("rated_steady", "kane_native", "NacYaw", "nrmse", "20..100 s") <= 0.03
+    assert bound("rated_steady", "kane_native", "GenPwr", "mean_rel_error", "20..100 s") <= 0.01
+    assert bound("rated_steady", "kane_native", "Q_DrTr", "nrmse") <= 0.03
+    assert bound("rigid_rated_aero", "kane_native", "RtAeroCt", "mean_rel_error", "last 5 s") <= 0.005
     assert tol.openfast_seconds_per_simulated_second("rated_steady") == pytest.approx(0.27)
     assert tol.openfast_seconds_per_simulated_second("free_decay_parked") == pytest.approx(8.0 / 60.0)
 
@@ -295,3 +294,37 @@ def test_cli_compare_refuses_a_result_of_another_case(ref: Result, tmp_path: Pat
     path = write_outb(perturbed(ref, "OoPDefl1"), tmp_path / "x.outb")
     r = CliRunner().invoke(compare_cmd, [str(path), "--case", "rated_steady", "--json", str(tmp_path / "j")])
     assert r.exit_code != 0 and "not rated_steady" in str(r.exception)
+
+
+# Floors of the tolerance file for cross-platform noise (stated in reference/tolerances.toml).
+TOLERANCE_FLOORS = {"nrmse": 1e-5, "mean_rel_error": 2.5e-7, "dominant_peak_rel_error": 1e-5}
+
+
+def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
+    """Every accuracy bound is at most 5x the largest value its check measured in the stored golden runs
+    (over its channels, cases and record lengths), or the stated floor: a real loss of accuracy fails."""
+    tol = load_tolerances()
+    worst: dict[str, float] = {}
+    checks = {}
+    for case, ct in tol.cases.items():
+        ref = load_reference(case)
+        ranges = {c: float(np.ptp(ref[c])) for c in ref.names}
+        for chk in ct.checks:
+            checks[chk.origin] = chk
+            for backend in chk.backends:
+                golden = load_golden(backend, case)
+                assert golden is not None, f"no golden metrics for {backend} on {case}"
+                for variant in golden["variants"].values():
+                    window = chk.window.resolve(0.0, variant["tmax"])
+                    if isinstance(window, str):
+                        continue
+                    label = window_label(*window)
+                    for ch in chk.resolve_channels(ref.names, ranges):
+                        value = variant["values"].get(f"{ch}|{chk.metric}|{label}")
+                        if value is not None:
+                            worst[chk.origin] = max(worst.get(chk.origin, 0.0), abs(value))
+    assert set(worst) == set(checks), sorted(set(checks) - set(worst))
+    for origin, chk in checks.items():
+        allowed = max(5.0 * worst[origin], TOLERANCE_FLOORS[chk.metric])
+        assert chk.bound <= allowed * (1 + 1e-12), (origin, chk.bound, worst[origin])
+

@@ -14,7 +14,9 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
-from harness.verify.metrics import dominant_frequency, envelope_at, nrmse
+from harness.verify.decay import envelope_at
+from harness.verify.metrics import nrmse
+from harness.verify.spectra import dominant_frequency
 
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 Q_RATED = ("Q_TFA1", "Q_TFA2", "Q_TSS1", "Q_TSS2", "Q_Yaw", "Q_DrTr", "Q_B1F1", "Q_B1E1", "Q_B1F2", "Q_B2F1",

@@ -15,7 +15,7 @@ from harness.results.reference import load_reference
 from harness.run.registry import available_backends, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
-from harness.verify.metrics import dominant_frequency
+from harness.verify.spectra import dominant_frequency
 
 pytest.importorskip("exudyn")
 

@@ -22,7 +22,8 @@ from harness.run.runner import run_backend
 from harness.run.store import classify_exception
 from harness.spec import default_spec
 from harness.spec.cases import get_case
-from harness.verify.compare import Comparison, compare, drift_outcomes
+from harness.verify.compare import Comparison, compare
+from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import load_tolerances
 
 TOL = load_tolerances()

@@ -20,7 +20,8 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
-from harness.verify.metrics import dominant_frequency, nrmse
+from harness.verify.metrics import nrmse
+from harness.verify.spectra import dominant_frequency
 
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 CI_SECONDS = 20.0

@@ -10,22 +10,10 @@ import pytest
 from harness.errors import KanewtError
 from harness.results import Result
 from harness.results.reference import load_reference
-from harness.verify.metrics import (
-    align,
-    channel_metrics,
-    correlation,
-    damping_from_decay,
-    dominant_frequency,
-    envelope,
-    envelope_at,
-    max_abs_error,
-    mean_error,
-    nrmse,
-    rms,
-    spectral_peaks,
-    std_error,
-    welch_psd,
-)
+from harness.verify.channel_metrics import channel_metrics
+from harness.verify.decay import damping_from_decay, envelope, envelope_at
+from harness.verify.metrics import align, correlation, max_abs_error, mean_error, nrmse, rms, std_error
+from harness.verify.spectra import dominant_frequency, spectral_peaks, welch_psd
 
 DT = 0.01
 T60 = np.arange(0.0, 60.0 + DT / 2, DT)  # a 60 s record at 100 Hz, like the free-decay references

@@ -45,7 +45,9 @@ from harness.results import Result, kanewt_version, read_out, write_out
 from harness.spec import default_spec
 from harness.spec.cases import Case, get_case
 from harness.spec.model import TurbineSpec
-from harness.verify.metrics import damping_from_decay, dominant_frequency, nrmse
+from harness.verify.decay import damping_from_decay
+from harness.verify.metrics import nrmse
+from harness.verify.spectra import dominant_frequency
 
 SCHEMA = "kanewt-loss-of-dynamics-1"
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")

@@ -82,7 +82,8 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channel
     from harness.results.reference import load_reference
     from harness.spec.cases import get_case
     from harness.verify.compare import compare as run_compare
-    from harness.verify.compare import comparison_document, drift_outcomes, format_table, write_golden
+    from harness.verify.compare import comparison_document, format_table
+    from harness.verify.golden import drift_outcomes, write_golden
     from harness.verify.tolerances import load_tolerances
 
     tol = load_tolerances(tol_path)

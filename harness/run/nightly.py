@@ -45,7 +45,8 @@ from typing import Any
 from harness.errors import KanewtError
 from harness.run.store import ResultStore, Task, make_task, resolve_backend
 from harness.spec.cases import Case, case_from_dict, get_case
-from harness.verify.compare import CompareError, Outcome, compare, drift_outcomes
+from harness.verify.compare import CompareError, Outcome, compare
+from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["MatrixError", "MatrixEntry", "Matrix", "TaskState", "NightlySummary", "default_matrix",

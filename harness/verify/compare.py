@@ -3,47 +3,46 @@
 :func:`compare` aligns a result with the reference (same channel names and units, common time grid over
 the overlap; :func:`harness.verify.metrics.align`), computes per channel and window
 
-* the error statistics of :func:`harness.verify.metrics.channel_metrics` -- NRMSE (RMS error over the window /
+* the error statistics of :func:`harness.verify.channel_metrics.channel_metrics` -- NRMSE (RMS error over the window /
   reference max - min over the *whole* reference record), RMS, max abs, mean and std error, Pearson r;
 * ``mean_rel_error = (mean(x) - mean(ref)) / |mean(ref)|``;
-* the three largest spectral peaks of the mean-removed reference (:func:`harness.verify.metrics.spectral_peaks`)
+* the three largest spectral peaks of the mean-removed reference (:func:`harness.verify.spectra.spectral_peaks`)
   and, for each, the largest result peak within ``PEAK_BAND`` (0.8..1.25) times its frequency, with the
   relative frequency error; ``dominant_peak_rel_error`` is that of the largest reference peak (matching
   by band keeps the error meaningful when two peaks of similar size swap rank);
 * for free decays, frequency and damping ratio by the logarithmic decrement of the signal band-passed
-  around the dominant reference peak (:func:`harness.verify.metrics.damping_from_decay`, method (a); the
+  around the dominant reference peak (:func:`harness.verify.decay.damping_from_decay`, method (a); the
   damped-sinusoid fit, method (b), is kept as ``decay_zeta_fit``): ``decay_freq_rel_error`` and
   ``decay_zeta_error = zeta - zeta_ref`` (fraction of critical);
-* the Welch PSD of both signals (:func:`harness.verify.metrics.welch_psd`, JSON only),
+* the Welch PSD of both signals (:func:`harness.verify.spectra.welch_psd`, JSON only),
 
 and evaluates every check the tolerance file (:mod:`harness.verify.tolerances`) declares for the backend and case.
-Golden metrics (``reference/golden/``) pin the values of those checks so a backend's drift is noticed
-even where the reference tolerance is far away (:func:`drift_outcomes`).
+Golden metrics (``reference/golden/``, :mod:`harness.verify.golden`) pin the values of those checks so a
+backend's drift is noticed even where the reference tolerance is far away.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from harness.atomicio import atomic_write
 from harness.errors import KanewtError
 from harness.results import Result
-from harness.verify.metrics import align, channel_metrics, damping_from_decay, spectral_peaks, welch_psd
+from harness.verify.channel_metrics import channel_metrics
+from harness.verify.decay import damping_from_decay
+from harness.verify.metrics import align
+from harness.verify.spectra import spectral_peaks, welch_psd
 from harness.verify.tolerances import CaseTolerances, Check, Tolerances, load_tolerances, window_label
 
 __all__ = [
     "PEAK_BAND",
     "COMPARE_FORMAT",
-    "GOLDEN_FORMAT",
     "CompareError",
     "Outcome",
     "Comparison",
@@ -52,12 +51,6 @@ __all__ = [
     "compare",
     "comparison_document",
     "format_table",
-    "golden_dir",
-    "golden_path",
-    "golden_variant_name",
-    "load_golden",
-    "write_golden",
-    "drift_outcomes",
 ]
 
 #: Search band (multiples of the reference peak frequency) for the matching result peak.
@@ -73,7 +66,6 @@ PSD_FMAX = 3.0
 INFO_METRICS = ("nrmse", "max_abs_error", "mean_error", "std_error", "correlation", "dominant_peak_rel_error")
 DECAY_METRICS = ("decay_freq_rel_error", "decay_zeta_error")
 COMPARE_FORMAT = "kanewt-compare-1"
-GOLDEN_FORMAT = "kanewt-golden-1"
 #: Metadata keys of a result copied into comparison documents and reports.
 PROVENANCE_KEYS = ("backend", "backend_version", "case", "spec_hash", "spec_name", "kanewt_version",
                    "git_commit", "wall_time_s", "created", "integrator", "coupling", "source_sha256",
@@ -131,7 +123,7 @@ def _decay(t: np.ndarray, x: np.ndarray, r: np.ndarray, f0: float, dt: float) ->
     """Logarithmic-decrement frequency and damping of result and reference about the reference peak ``f0``.
 
     Both signals are band-passed to ``DECAY_BAND`` times ``f0`` and ``DECAY_TRIM_PERIODS`` periods of the
-    lower band edge are dropped at both ends (:func:`harness.verify.metrics.damping_from_decay`); on synthetic
+    lower band edge are dropped at both ends (:func:`harness.verify.decay.damping_from_decay`); on synthetic
     two-mode decays (zeta 0.5-5 %) this recovers zeta within 0.2 % and the frequency within 0.01 %.
     The damped-sinusoid fit of the same function is kept as ``decay_zeta_fit`` (a few per cent there).
     """
@@ -386,16 +378,16 @@ def _evaluate_checks(checks: Sequence[Check], result: Result, ref: Result, backe
 
 
 # ============================================================================ documents and tables
-def _jsonable(x: Any) -> Any:
+def jsonable(x: Any) -> Any:
     """Replace non-finite floats by None (strict JSON) recursively."""
     if isinstance(x, float):
         return x if math.isfinite(x) else None
     if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
+        return {k: jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
+        return [jsonable(v) for v in x]
     if isinstance(x, np.generic):
-        return _jsonable(x.item())
+        return jsonable(x.item())
     return x
 
 
@@ -413,7 +405,7 @@ def comparison_document(comparisons: Sequence[Comparison], ref: Result, case: st
            "reference": {k: ref.metadata.get(k) for k in ("backend", "case", "description", "source_sha256")},
            "counts": counts, "comparisons": [c.to_dict() for c in comparisons],
            "drift": [o.to_dict() for o in drift]}
-    return _jsonable(doc)
+    return jsonable(doc)
 
 
 def _fmt(v: float) -> str:
@@ -434,111 +426,3 @@ def format_table(outcomes: Sequence[Outcome]) -> str:
         line = "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True))
         lines.append(line + (f"  {o.note}" if o.note else ""))
     return "\n".join(line.rstrip() for line in lines)
-
-
-# ============================================================================ golden metrics
-def golden_dir() -> Path:
-    """``reference/golden`` of the checkout (golden metrics JSON, one file per backend and case)."""
-    return Path(str(resources.files("reference").joinpath("golden")))
-
-
-def golden_path(backend: str, case: str, folder: Path | None = None) -> Path:
-    return (folder or golden_dir()) / f"{backend}__{case}.json"
-
-
-def golden_variant_name(tmax: float) -> str:
-    """Golden values depend on the record length (``tmax=20`` for the default-run gates, full otherwise)."""
-    return f"tmax={tmax:g}"
-
-
-def _tmax_of(result: Result) -> float:
-    sim = (result.metadata.get("case_settings") or {}).get("sim") or {}
-    return float(sim.get("tmax", result.time[-1]))
-
-
-def load_golden(backend: str, case: str, folder: Path | None = None) -> dict[str, Any] | None:
-    """The golden document of ``backend`` on ``case``, or ``None`` if none is stored."""
-    path = golden_path(backend, case, folder)
-    if not path.is_file():
-        return None
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise KanewtError(f"{path}:{exc.lineno}: invalid golden JSON: {exc.msg}") from None
-    if doc.get("format") != GOLDEN_FORMAT:
-        raise KanewtError(f"{path}: expected format {GOLDEN_FORMAT!r}, found {doc.get('format')!r}")
-    return doc
-
-
-def write_golden(comparison: Comparison, folder: Path | None = None) -> Path:
-    """Store the values of ``comparison``'s evaluated checks as the golden variant of its record length."""
-    folder = folder or golden_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    doc = load_golden(comparison.backend, comparison.case, folder) or {
-        "format": GOLDEN_FORMAT, "backend": comparison.backend, "case": comparison.case, "variants": {}}
-    prov = comparison.provenance
-    tmax = float((prov.get("case_settings") or {}).get("sim", {}).get("tmax", comparison.record[1]))
-    values = {o.check_id: o.value for o in comparison.outcomes if o.status in ("pass", "fail")}
-    doc["variants"][golden_variant_name(tmax)] = _jsonable({
-        "tmax": tmax, "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-        "provenance": {k: prov.get(k) for k in ("backend_version", "spec_hash", "kanewt_version",
-                                                 "git_commit", "wall_time_s", "created")},
-        "case_settings": prov.get("case_settings"), "values": values})
-    path = golden_path(comparison.backend, comparison.case, folder)
-    with atomic_write(path) as fh:
-        json.dump(doc, fh, indent=1, sort_keys=True)
-        fh.write("\n")
-    return path
-
-
-def drift_outcomes(comparison: Comparison, result: Result, tolerances: Tolerances | None = None,
-                   folder: Path | None = None) -> list[Outcome] | str:
-    """Gate ``|metric - golden| <= drift tolerance`` for every evaluated check of ``comparison``.
-
-    Returns the outcomes (metric names prefixed ``drift:``), or a string saying why there is nothing to
-    compare (no golden file, or none for this record length): the caller decides whether that is a skip.
-    A golden variant made from different case settings or a different turbine spec fails every row.
-    """
-    tol = tolerances or load_tolerances()
-    doc = load_golden(comparison.backend, comparison.case, folder)
-    hint = f"write it with `kanewt compare {comparison.backend} --case {comparison.case} --write-golden`"
-    if doc is None:
-        return f"no golden metrics stored for {comparison.backend} on {comparison.case}; {hint}"
-    tmax = _tmax_of(result)
-    variant = doc.get("variants", {}).get(golden_variant_name(tmax))
-    if variant is None:
-        stored = ", ".join(doc.get("variants", {})) or "none"
-        return (f"no golden metrics for {comparison.backend} on {comparison.case} with tmax = {tmax:g} s "
-                f"(stored: {stored}); {hint} (add --ci for the CI length)")
-    stale = []
-    settings = comparison.provenance.get("case_settings")
-    if settings is not None and variant.get("case_settings") not in (None, settings):
-        stale.append("the case settings changed since the golden run")
-    g_spec = (variant.get("provenance") or {}).get("spec_hash")
-    if g_spec and comparison.provenance.get("spec_hash") not in (None, g_spec):
-        stale.append(f"the spec hash changed ({g_spec} -> {comparison.provenance.get('spec_hash')})")
-    values: dict[str, Any] = variant.get("values", {})
-    out: list[Outcome] = []
-    for o in comparison.outcomes:
-        if o.status not in ("pass", "fail"):
-            continue
-        d_tol = tol.drift_tolerance(o.metric)
-        golden = values.get(o.check_id)
-        g = math.nan if golden is None else float(golden)
-        delta = o.value - g
-        note = "; ".join(stale)
-        if golden is None:
-            status, note = "fail", f"no golden value for this check; {hint}"
-        elif stale:
-            status = "fail"
-            note += f"; {hint}"
-        elif math.isfinite(delta) and abs(delta) <= d_tol:
-            status = "pass"
-        elif math.isnan(o.value) and math.isnan(g):
-            status = "pass"
-        else:
-            status = "fail"
-            note = f"golden {g:.6g}, drift {delta:+.3g}; if intended, {hint}"
-        out.append(Outcome(o.backend, o.case, o.channel, f"drift:{o.metric}", o.window, delta,
-                           f"<= {d_tol:g}", status, note, golden=None if golden is None else g))
-    return out
