@@ -73,6 +73,40 @@ def _resolve(base: DeckFile, name: str, what: str, var: str, line: int | None = 
 def read_deck(fst_path: str | Path) -> Deck:
     """Read an OpenFAST ``.fst`` and every file it names that kanewt needs."""
     fst = DeckFile(Path(fst_path), what="OpenFAST .fst file")
+    f = _read_fst(fst)
+    comp = f["comp"]
+    ed = _read_elastodyn(_resolve(fst, f["EDFile"], "the ElastoDyn file", "EDFile"))
+    blade = _read_blade(ed["BldFile"], ed["BldNodes"])
+    tower = _read_tower(ed["TwrFile"], ed)
+
+    wind = {"speed": 0.0, "shear_exp": 0.0, "direction_deg": 0.0}
+    if comp["CompInflow"] == 1:
+        wind = _read_inflow(_resolve(fst, f["InflowFile"], "the InflowWind file", "InflowFile"))
+    # The turbine's aerodynamic description is part of the spec even when this run has aero off,
+    # so the AeroDyn file must exist whatever CompAero says.
+    ad_path = _resolve(fst, f["AeroFile"], "the AeroDyn file", "AeroFile")
+    aero = _read_aerodyn(ad_path)
+    servo = _read_servodyn(_resolve(fst, f["ServoFile"], "the ServoDyn file", "ServoFile"))
+    vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
+    if comp["CompServo"] != 1:
+        # OpenFAST without ServoDyn: no yaw spring and no generator torque.
+        servo["YawSpr"] = 0.0
+        servo["YawDamp"] = 0.0
+    spec = _turbine_spec(ed, servo, blade, tower, aero, f["Gravity"], f["AirDens"])
+    dofs = {k: ed["dofs"][k] for k in KANEWT_DOF_FLAGS}
+    case = DeckCase(
+        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=comp["CompAero"] == 2,
+        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=f["DT_Out"],
+        gravity=f["Gravity"],
+        sources={"fst": str(fst.path), "elastodyn": f["EDFile"], "aerodyn": f["AeroFile"],
+                 "servodyn": f["ServoFile"], "inflowwind": f["InflowFile"]},
+    )
+    return Deck(spec=spec, case=case, fst=fst.path)
+
+
+def _read_fst(fst: DeckFile) -> dict[str, Any]:
+    """The glue-code file: time step and length, module switches (land-based ElastoDyn turbines only),
+    environment, module file names and the output step."""
     f: dict[str, Any] = {}
     fst.skip("Echo", "AbortLevel")
     f["TMax"] = fst.real("TMax")
@@ -87,40 +121,27 @@ def read_deck(fst_path: str | Path) -> Deck:
     for n in ("CompSeaSt", "CompHydro", "CompSub", "CompMooring", "CompIce", "CompSoil", "MHK"):
         if comp[n] != 0:
             raise fst.error(fst.line(n), f"{n} = 0 (only land-based turbines are modelled)", str(comp[n]))
-    gravity = fst.real("Gravity")
-    air_dens = fst.real("AirDens")
-    fst.skip("WtrDens", "KinVisc", "SpdSound", "Patm", "Pvap", "WtrDpth", "MSL2SWL")
-    ed_name = fst.string("EDFile")
-    fst.skip("BDBldFile(1)", "BDBldFile(2)", "BDBldFile(3)")
-    ifw_name = fst.string("InflowFile")
-    ad_name = fst.string("AeroFile")
-    srv_name = fst.string("ServoFile")
-    fst.skip("SeaStFile", "HydroFile", "SubFile", "MooringFile", "IceFile", "SoilFile", "SumPrint",
-             "SttsTime", "ChkptTime")
-    dt_out = fst.real("DT_Out")
-
-    ed = _read_elastodyn(_resolve(fst, ed_name, "the ElastoDyn file", "EDFile"))
-    blade = _read_blade(ed["BldFile"], ed["BldNodes"])
-    tower = _read_tower(ed["TwrFile"], ed)
-
-    wind = {"speed": 0.0, "shear_exp": 0.0, "direction_deg": 0.0}
-    if comp["CompInflow"] == 1:
-        wind = _read_inflow(_resolve(fst, ifw_name, "the InflowWind file", "InflowFile"))
-    aero_enabled = comp["CompAero"] == 2
     if comp["CompAero"] not in (0, 2):
         raise fst.error(fst.line("CompAero"), "CompAero = 0 or 2 (AeroDyn)", str(comp["CompAero"]))
-    # The turbine's aerodynamic description is part of the spec even when this run has aero off,
-    # so the AeroDyn file must exist whatever CompAero says.
-    ad_path = _resolve(fst, ad_name, "the AeroDyn file", "AeroFile")
-    aero_blade, airfoils, aero_opts, ad_air = _read_aerodyn(ad_path)
-    servo = _read_servodyn(_resolve(fst, srv_name, "the ServoDyn file", "ServoFile"))
-    vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
-    if comp["CompServo"] != 1:
-        # OpenFAST without ServoDyn: no yaw spring and no generator torque.
-        servo["YawSpr"] = 0.0
-        servo["YawDamp"] = 0.0
+    f["comp"] = comp
+    f["Gravity"] = fst.real("Gravity")
+    f["AirDens"] = fst.real("AirDens")
+    fst.skip("WtrDens", "KinVisc", "SpdSound", "Patm", "Pvap", "WtrDpth", "MSL2SWL")
+    f["EDFile"] = fst.string("EDFile")
+    fst.skip("BDBldFile(1)", "BDBldFile(2)", "BDBldFile(3)")
+    for name in ("InflowFile", "AeroFile", "ServoFile"):
+        f[name] = fst.string(name)
+    fst.skip("SeaStFile", "HydroFile", "SubFile", "MooringFile", "IceFile", "SoilFile", "SumPrint",
+             "SttsTime", "ChkptTime")
+    f["DT_Out"] = fst.real("DT_Out")
+    return f
 
-    spec = m.TurbineSpec(
+
+def _turbine_spec(ed: dict[str, Any], servo: dict[str, Any], blade: m.Blade, tower: m.Tower,
+                  aero: tuple[Any, ...], gravity: float, air_dens: float) -> m.TurbineSpec:
+    """The turbine from the ElastoDyn, ServoDyn and AeroDyn values (AeroDyn's AirDens wins if it sets one)."""
+    aero_blade, airfoils, aero_opts, ad_air = aero
+    return m.TurbineSpec(
         name=ed["title"] or "OpenFAST deck",
         environment=m.Environment(Gravity=gravity, AirDens=air_dens if ad_air is None else ad_air),
         rotor=m.Rotor(NumBl=ed["NumBl"], TipRad=ed["TipRad"], HubRad=ed["HubRad"],
@@ -137,21 +158,8 @@ def read_deck(fst_path: str | Path) -> Deck:
         generator=m.Generator(GenEff=servo["GenEff"], TimGenOn=servo["TimGenOn"],
                               VS_RtGnSp=servo["VS_RtGnSp"], VS_RtTq=servo["VS_RtTq"],
                               VS_Rgn2K=servo["VS_Rgn2K"], VS_SlPc=servo["VS_SlPc"]),
-        blade=blade,
-        tower=tower,
-        aero_blade=aero_blade,
-        airfoils=airfoils,
-        aero=aero_opts,
+        blade=blade, tower=tower, aero_blade=aero_blade, airfoils=airfoils, aero=aero_opts,
     )
-    dofs = {k: ed["dofs"][k] for k in KANEWT_DOF_FLAGS}
-    case = DeckCase(
-        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=aero_enabled,
-        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=dt_out,
-        gravity=gravity,
-        sources={"fst": str(fst.path), "elastodyn": ed_name, "aerodyn": ad_name, "servodyn": srv_name,
-                 "inflowwind": ifw_name},
-    )
-    return Deck(spec=spec, case=case, fst=fst.path)
 
 
 def _read_elastodyn(path: Path) -> dict[str, Any]:

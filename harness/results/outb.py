@@ -246,19 +246,8 @@ def write_outb(
     if fmt == FMT_CHANLEN_IN:
         parts.append(struct.pack("<h", len_name))
     parts.append(struct.pack("<ii", nchan, nt))
-    if fmt == FMT_WITH_TIME:
-        tmin, tmax = float(time.min()), float(time.max())
-        t_scl = 1.0 if tmax == tmin else _INT32_RNG / (tmax - tmin)
-        t_off = _INT32_MIN - t_scl * tmin
-        packed_t = np.rint(np.clip(t_scl * time + t_off, _INT32_MIN, _INT32_MAX)).astype("<i4")
-        parts.append(struct.pack("<dd", t_scl, t_off))
-    else:
-        dt = (time[-1] - time[0]) / (nt - 1) if nt > 1 else 0.0
-        dev = np.max(np.abs(time - (time[0] + dt * np.arange(nt)))) if nt > 1 else 0.0
-        if dev > 1e-6 * max(dt, 1e-300):
-            raise OutFileError(f"FileFmtID {fmt} stores time as start + increment, but the time step is "
-                               f"not uniform (deviation {dev:.3g} s); use fmt=1 (WithTime)", file=str(path))
-        parts.append(struct.pack("<dd", float(time[0]), float(dt)))
+    time_header, packed_t = _time_record(time, fmt, path)
+    parts.append(time_header)
     if fmt != FMT_NO_COMPRESS_WITHOUT_TIME:
         scl, off = channel_scaling(data) if nchan else (np.empty(0, np.float32), np.empty(0, np.float32))
         packed = np.rint(np.clip(data * scl.astype(np.float64) + off.astype(np.float64),
@@ -274,7 +263,7 @@ def write_outb(
         raise OutFileError("description is not ASCII", file=str(path)) from exc
     parts += [struct.pack("<i", len(desc_b)), desc_b,
               _pad(names, len_name, "channel name", path), _pad(units, len_name, "unit", path)]
-    if fmt == FMT_WITH_TIME:
+    if packed_t is not None:
         parts.append(packed_t.tobytes())
     if fmt == FMT_NO_COMPRESS_WITHOUT_TIME:
         parts.append(np.ascontiguousarray(data, dtype="<f8").tobytes())
@@ -287,3 +276,24 @@ def write_outb(
     except OSError as exc:
         raise OutFileError(f"cannot write: {exc.strerror or exc}", file=str(path)) from exc
     return path
+
+
+def _time_record(time: np.ndarray, fmt: int, path: Path) -> tuple[bytes, np.ndarray | None]:
+    """The time header of FileFmtID ``fmt`` and, for WithTime, the int32-packed times.
+
+    WithTime stores ``(scale, offset)`` with ``packed = rint(scale t + offset)`` over the int32 range; the
+    other formats store ``(t0, dt)`` and need a uniform step (relative deviation <= 1e-6).
+    """
+    nt = time.size
+    if fmt == FMT_WITH_TIME:
+        tmin, tmax = float(time.min()), float(time.max())
+        t_scl = 1.0 if tmax == tmin else _INT32_RNG / (tmax - tmin)
+        t_off = _INT32_MIN - t_scl * tmin
+        packed_t = np.rint(np.clip(t_scl * time + t_off, _INT32_MIN, _INT32_MAX)).astype("<i4")
+        return struct.pack("<dd", t_scl, t_off), packed_t
+    dt = (time[-1] - time[0]) / (nt - 1) if nt > 1 else 0.0
+    dev = np.max(np.abs(time - (time[0] + dt * np.arange(nt)))) if nt > 1 else 0.0
+    if dev > 1e-6 * max(dt, 1e-300):
+        raise OutFileError(f"FileFmtID {fmt} stores time as start + increment, but the time step is "
+                           f"not uniform (deviation {dev:.3g} s); use fmt=1 (WithTime)", file=str(path))
+    return struct.pack("<dd", float(time[0]), float(dt)), None

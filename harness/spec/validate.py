@@ -83,8 +83,15 @@ class _Rules:
 
 
 def validation_problems(spec: TurbineSpec) -> list[str]:
-    """All rule violations of ``spec`` (empty list if valid)."""
+    """All rule violations of ``spec`` (empty list if valid), section by section."""
     r = _Rules()
+    for check in (_check_rotor_nacelle_drivetrain, _check_blade, _check_tower, _check_aero_blade, _check_airfoils):
+        check(r, spec)
+    return r.problems
+
+
+def _check_rotor_nacelle_drivetrain(r: _Rules, spec: TurbineSpec) -> None:
+    """Environment, rotor geometry, nacelle, lumped masses, drivetrain, yaw spring and generator."""
     env, rot, nac, ms, dt = spec.environment, spec.rotor, spec.nacelle, spec.masses, spec.drivetrain
     r.nonneg("environment.Gravity", env.Gravity)
     r.positive("environment.AirDens", env.AirDens)
@@ -131,6 +138,9 @@ def validation_problems(spec: TurbineSpec) -> list[str]:
     r.positive("generator.VS_SlPc", g.VS_SlPc)
     r.nonneg("generator.TimGenOn", g.TimGenOn)
 
+
+def _check_blade(r: _Rules, spec: TurbineSpec) -> None:
+    """ElastoDyn blade: nodes, damping, tuners, distributed properties and mode shapes."""
     b = spec.blade
     if b.BldNodes < 1:
         r.fail("blade.BldNodes", "must be >= 1", b.BldNodes)
@@ -150,6 +160,9 @@ def validation_problems(spec: TurbineSpec) -> list[str]:
     for name in ("BldFl1Sh", "BldFl2Sh", "BldEdgSh"):
         r.mode_shape(f"blade.{name}", getattr(b, name))
 
+
+def _check_tower(r: _Rules, spec: TurbineSpec) -> None:
+    """ElastoDyn tower: height, nodes, damping, tuners, distributed properties and mode shapes."""
     t = spec.tower
     if not t.TowerHt > t.TowerBsHt:
         r.fail("tower.TowerHt", f"must be > TowerBsHt ({t.TowerBsHt})", t.TowerHt)
@@ -170,7 +183,10 @@ def validation_problems(spec: TurbineSpec) -> list[str]:
     for name in ("TwFAM1Sh", "TwFAM2Sh", "TwSSM1Sh", "TwSSM2Sh"):
         r.mode_shape(f"tower.{name}", getattr(t, name))
 
-    ab = spec.aero_blade
+
+def _check_aero_blade(r: _Rules, spec: TurbineSpec) -> None:
+    """AeroDyn blade: node spans within the blade, chords, aerodynamic-centre offsets, airfoil ids."""
+    ab, rot = spec.aero_blade, spec.rotor
     anames = ["aero_blade.BlSpn", "aero_blade.BlCrvAC", "aero_blade.BlSwpAC", "aero_blade.BlCrvAng",
               "aero_blade.BlTwist", "aero_blade.BlChord", "aero_blade.BlAFID"]
     r.same_length(anames, [ab.BlSpn, ab.BlCrvAC, ab.BlSwpAC, ab.BlCrvAng, ab.BlTwist, ab.BlChord, ab.BlAFID])
@@ -193,6 +209,10 @@ def validation_problems(spec: TurbineSpec) -> list[str]:
     for i, k in enumerate(ids):
         if not np.isfinite(k) or int(k) != k or not 1 <= int(k) <= len(spec.airfoils):
             r.fail(f"aero_blade.BlAFID[{i}]", f"must be an airfoil id in 1..{len(spec.airfoils)}", float(k))
+
+
+def _check_airfoils(r: _Rules, spec: TurbineSpec) -> None:
+    """Airfoil polars over -180..180 deg, and the AeroDyn solver options."""
     for k, af in enumerate(spec.airfoils):
         nm = f"airfoils[{k}] ({af.name})"
         r.same_length([f"{nm}.alpha", f"{nm}.cl", f"{nm}.cd", f"{nm}.cm"], [af.alpha, af.cl, af.cd, af.cm])
@@ -208,7 +228,6 @@ def validation_problems(spec: TurbineSpec) -> list[str]:
         r.fail("aero.IndToler", "must be in (0, 1e-2)", spec.aero.IndToler)
     if spec.aero.Skew_Mod not in (0, 1):
         r.fail("aero.Skew_Mod", "must be 0 (none) or 1 (Pitt/Peters)", spec.aero.Skew_Mod)
-    return r.problems
 
 
 def validate(spec: TurbineSpec, source: str = "spec") -> TurbineSpec:
