@@ -17,8 +17,8 @@ z_hub is only the reference height RefHt (rotation point and hub-velocity point)
 
 Frozen turbulence (``IfW_FlowField.f90, Grid3DField_GetCell/GetBoundsT``): a point at x sees, at
 time t, the file plane of time  tau = t + (x0 - x) / U_mean, where x0 (``InitXPosition``) = Y_hw for a
-non-periodic file (the plane of tau = 0 sits Y_hw downwind of the tower at t = 0, so upwind rotor
-points do not start before the file) and x0 = 0 for a periodic file (tau taken modulo the period
+non-periodic file (the plane of tau = 0 sits Y_hw downwind of the tower at t = 0, so no point with
+x <= Y_hw, i.e. no rotor point, starts before the file) and x0 = 0 for a periodic file (tau taken modulo the period
 n_steps dt).  tau is turned into the grid coordinate T = tau / dt; with IT = floor(T) + 1 and the
 fraction xi_t = 2 frac(T) - 1 the field is linear in time between planes IT and IT + 1.  Periodic
 files wrap from the last plane to the first.  A non-periodic file, past its last plane by less
