@@ -23,5 +23,8 @@ def lin_dir(campbell_ref: Path, tmp_path_factory: pytest.TempPathFactory) -> Pat
     """The 36 ``case.<k>.lin`` files of the 6 rpm linearization, extracted to a temporary folder."""
     dst = tmp_path_factory.mktemp("rpm6_lin")
     with tarfile.open(campbell_ref / "rpm6.0.lin.tar.gz") as tar:
-        tar.extractall(dst, filter="data")
+        if hasattr(tarfile, "data_filter"):   # Python >= 3.11.4: refuse links and paths outside dst
+            tar.extractall(dst, filter="data")
+        else:
+            tar.extractall(dst)
     return dst

@@ -117,3 +117,12 @@ def test_series_rejects_files_of_different_systems(lin_dir: Path, tmp_path: Path
         read_lin_series([tmp_path / "case.2.lin", tmp_path / "case.1.lin"])
     with pytest.raises(OutFileError, match="<root>.<number>.lin"):
         read_lin_series([lin_dir / "case.fst"])
+
+
+def test_file_without_state_matrix_is_rejected(lin_dir: Path, tmp_path: Path) -> None:
+    text = (lin_dir / "case.1.lin").read_text()
+    path = tmp_path / "case.1.lin"
+    path.write_text(text[:text.index("Linearized state matrices:")])
+    with pytest.raises(OutFileError) as info:
+        read_lin(path)
+    assert str(info.value) == f"{path}: no state matrix 'A:'"

@@ -17,7 +17,7 @@ import pytest
 from harness.physics.modal.campbell import identify_modes
 from harness.physics.modal.floquet import match_exponents, periodic_interpolant, rotor_floquet
 from harness.physics.modal.lin_files import LinSeries, read_lin_series
-from harness.physics.modal.mbc3 import MBCResult, mbc3
+from harness.physics.modal.mbc3 import MBCResult, StateLayout, mbc3
 
 # names in increasing frequency, as identified from the participation factors
 EXPECTED_NAMES = ["TSS1", "TFA1", "F1 BW", "DrTr", "F1 coll", "F1 FW", "E1 BW", "E1 FW", "F2 BW", "F2 coll",
@@ -103,3 +103,30 @@ def test_floquet_analysis_of_the_sampled_system_agrees_with_the_average(series: 
     _, diff = match_exponents(lam, fl.exponents, fl.period)
     assert np.max(np.abs(diff.real)) < 1e-5
     assert np.max(np.abs(diff.imag)) / (2 * np.pi) < 2e-4
+
+
+def test_kanewt_state_order_gives_the_same_modes(series: LinSeries, mbc: MBCResult) -> None:
+    """The same matrices reordered to kane_native's layout (``x = [q; u]``, DOFs TFA1 TFA2 TSS1 TSS2 Yaw DrTr
+    B1F1 B1E1 B1F2 B2F1 ...) with the layout found from kanewt names give the same modes."""
+    of_names = [c.name for c in series.layout.coordinates]
+    blades = [f"B{b}{d}" for b in (1, 2, 3) for d in ("F1", "E1", "F2")]
+    kanewt = ["TFA1", "TFA2", "TSS1", "TSS2", "Yaw", "DrTr", *blades]
+    perm_dof = [of_names.index(nm) for nm in kanewt]
+    perm = np.array(perm_dof + [i + len(kanewt) for i in perm_dof])
+    layout = StateLayout.second_order(kanewt)
+    res = mbc3(series.a[:, perm][:, :, perm], series.azimuths, series.rotor_speed, layout)
+    ref = identify_modes(mbc.a_avg, mbc.layout)
+    got = identify_modes(res.a_avg, layout)
+    assert [m.name for m in got] == [m.name for m in ref]
+    np.testing.assert_allclose([m.natural_frequency_hz for m in got], [m.natural_frequency_hz for m in ref],
+                               rtol=1e-11)
+
+
+def test_eigenvector_magnitudes_alone_would_misname_modes(mbc: MBCResult) -> None:
+    """Why the names come from participation factors: in the q-part magnitudes (rad for yaw, m for the tower
+    and blades) the yaw mode and the 2nd tower modes are dominated by blade coordinates."""
+    modes = {m.name: m for m in identify_modes(mbc.a_avg, mbc.layout)}
+    for name in ("Yaw", "TFA2", "TSS2"):
+        shape = modes[name].shape
+        assert max(shape, key=lambda k: abs(shape[k])) != name
+        assert modes[name].participation[name] > 0.8

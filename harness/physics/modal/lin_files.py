@@ -111,8 +111,12 @@ class _Lines:
             raise OutFileError(f"cannot read linearization file: {err.strerror}", file=str(path)) from None
         self.pos = 0
 
-    def error(self, message: str, line: int | None = None) -> OutFileError:
-        return OutFileError(message, file=str(self.path), line=self.pos if line is None else line)
+    def error(self, message: str) -> OutFileError:
+        """Error at the line read last."""
+        return OutFileError(message, file=str(self.path), line=self.pos)
+
+    def file_error(self, message: str) -> OutFileError:
+        return OutFileError(message, file=str(self.path))
 
     def next(self, what: str) -> str:
         if self.pos >= len(self.lines):
@@ -218,9 +222,9 @@ def read_lin(path: str | Path) -> LinFile:
             mats[name] = _parse_matrix(cur, rows, cols, name)
     for key in ("states", "state_derivatives"):
         if sizes[key] > 0 and key not in tables:
-            raise cur.error(f"no table of {key.replace('_', ' ')} although the header lists {sizes[key]} states", 0)
+            raise cur.file_error(f"no table of {key.replace('_', ' ')} although the header lists {sizes[key]} states")
     if sizes["states"] > 0 and "A" not in mats:
-        raise cur.error("no state matrix 'A:'", 0)
+        raise cur.file_error("no state matrix 'A:'")
     return LinFile(path=cur.path, time=head["time"], rotor_speed=head["rotor_speed"], azimuth=head["azimuth"],
                    wind_speed=head["wind_speed"], states=tables.get("states", ()),
                    state_derivatives=tables.get("state_derivatives", ()), inputs=tables.get("inputs", ()),

@@ -26,9 +26,10 @@ and ``xdot = A x`` becomes ``xdot_NR = A_NR x_NR`` with ::
 
     A_NR = T^-1 (A T - dT/dt)
 
-This equals Bir's form (his eq. 29) ``A_NR = blockdiag(T1^-1, T1^-1) (A [[T1, 0], [Omega T2, T1]] -
-[[Omega T2, 0], [Omega^2 T3 + Omegadot T2, 2 Omega T2]])``: moving ``Omega T2 qdot_NR`` of ``T xdot_NR`` to the
-right-hand side gives the factor 2. A first-order rotating state triplet ``x_b`` (e.g. an aerodynamic state)
+For a second-order system (the q rows of ``A`` are ``[0, I]``: ``d/dt q = qdot``) this equals Bir's form
+``A_NR = blockdiag(T1^-1, T1^-1) (A [[T1, 0], [Omega T2, T1]] - [[Omega T2, 0], [Omega^2 T3 + Omegadot T2,
+2 Omega T2]])``: moving ``Omega T2 qdot_NR`` of ``T xdot_NR`` to the right-hand side gives the factor 2, and
+the q rows of ``A_NR`` stay ``[0, I]``. A first-order rotating state triplet ``x_b`` (e.g. an aerodynamic state)
 transforms with ``T1`` alone, its ``dT/dt`` row being ``Omega T2``. Inputs and outputs transform without
 rate terms, ``u = T1u u_NR``, ``y = T1y y_NR``: ``B_NR = T^-1 B T1u``, ``C_NR = T1y^-1 C T``,
 ``D_NR = T1y^-1 D T1u`` (Bir eqs. 30-32).
