@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.aero.rotor import SteadyWind, rigid_rotor_geometry
-from harness.aero.spec import rotor_aero_from_spec
+from harness.physics.aero.from_spec import rotor_aero_from_spec
+from harness.physics.aero.rotor import SteadyWind, rigid_rotor_geometry
 from harness.physics.inflow import SteadyWindField, TurbSimField
 from harness.spec import default_spec
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.aero.rotor import rigid_rotor_geometry
+from harness.physics.aero.rotor import rigid_rotor_geometry
 from harness.physics.inflow import (
     SteadyWindField,
     TurbSimField,
@@ -115,8 +115,8 @@ def test_reference_whole_record_with_elastic_kinematics(turb_8ms) -> None:
     from backends.kane_native.coupled import AeroElasticLoads
     from backends.kane_native.model import DOF_NAMES
     from backends.kane_native.simulate import build
-    from harness.cases import Case
     from harness.spec import default_spec
+    from harness.spec.cases import Case
 
     field, res = turb_8ms
     spec, case = default_spec(), Case(name="turb_8ms_vs")

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from harness.aero.rotor import SteadyWind
 from harness.errors import KanewtError
+from harness.physics.aero.rotor import SteadyWind
 from harness.physics.inflow import SteadyWindField, WindInputError, wind_field_from_case
 
 RNG = np.random.default_rng(7)
@@ -21,7 +21,7 @@ POINTS = np.concatenate([
 
 @pytest.mark.parametrize(("speed", "shear"), [(11.4, 0.0), (8.0, 0.2), (16.0, 0.14), (0.0, 0.0)])
 def test_equal_to_steadywind_without_direction(speed: float, shear: float) -> None:
-    """Bit-for-bit the old harness.aero.rotor.SteadyWind at zero PropagationDir (it can be deleted)."""
+    """Bit-for-bit the old harness.physics.aero.rotor.SteadyWind at zero PropagationDir (it can be deleted)."""
     old = SteadyWind(speed, ref_height=90.0, shear_exp=shear)
     new = SteadyWindField(speed, ref_height=90.0, shear_exp=shear)
     for t in (0.0, 12.5, 1e4):

@@ -21,7 +21,7 @@ Calc_WriteOutput``):
   downwind (tilted and yawed), y_h and z_h rotate with the rotor.
 
 So ``RtVAvgxh`` is the mean over the 57 nodes of the relative wind's component along the shaft,
-the same V_avg . x_s that the BEM's skew and TSR use (:mod:`harness.aero.rotor`).
+the same V_avg . x_s that the BEM's skew and TSR use (:mod:`harness.physics.aero.rotor`).
 
 Checked on the OpenFAST run turb_8ms_vs (tests/physics/test_inflow_rotor_average.py): at t = 0
 (undeflected rotor) to the output's print precision; over the record, with the node motion
