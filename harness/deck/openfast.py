@@ -114,6 +114,8 @@ def read_deck(fst_path: str | Path) -> Deck:
     ad_path = _resolve(fst, ad_name, "the AeroDyn file", "AeroFile")
     aero_blade, airfoils, aero_opts, ad_air = _read_aerodyn(ad_path)
     servo = _read_servodyn(_resolve(fst, srv_name, "the ServoDyn file", "ServoFile"))
+    if comp["CompServo"] == 1:
+        _check_held_pitch(servo, ed["initial"]["BlPitch"], ed["path"])
     vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
     if comp["CompServo"] != 1:
         # OpenFAST without ServoDyn: no yaw spring and no generator torque.
@@ -156,7 +158,7 @@ def read_deck(fst_path: str | Path) -> Deck:
 
 def _read_elastodyn(path: Path) -> dict[str, Any]:
     d = DeckFile(path, what="ElastoDyn file")
-    ed: dict[str, Any] = {"title": d.title}
+    ed: dict[str, Any] = {"title": d.title, "path": d.name}
     d.skip("Echo")
     method = d.integer("Method")
     if method not in (1, 2, 3):
@@ -399,9 +401,12 @@ def _read_servodyn(path: Path) -> dict[str, Any]:
     s: dict[str, Any] = {}
     d.skip("Echo", "DT")
     d.require("PCMode", to_int, 0, "PCMode = 0 (no pitch control)")
-    d.skip("TPCOn", "PitNeut(1)", "PitNeut(2)", "PitNeut(3)", "PitSpr(1)", "PitSpr(2)", "PitSpr(3)",
-           "PitDamp(1)", "PitDamp(2)", "PitDamp(3)", "TPitManS(1)", "TPitManS(2)", "TPitManS(3)",
-           "PitManRat(1)", "PitManRat(2)", "PitManRat(3)", "BlPitchF(1)", "BlPitchF(2)", "BlPitchF(3)")
+    d.skip("TPCOn")
+    s["PitNeut"] = [d.real(f"PitNeut({k})") for k in (1, 2, 3)]
+    s["PitNeut_at"] = (d.name, d.line("PitNeut(1)"))
+    d.skip("PitSpr(1)", "PitSpr(2)", "PitSpr(3)", "PitDamp(1)", "PitDamp(2)", "PitDamp(3)", "TPitManS(1)",
+           "TPitManS(2)", "TPitManS(3)", "PitManRat(1)", "PitManRat(2)", "PitManRat(3)", "BlPitchF(1)",
+           "BlPitchF(2)", "BlPitchF(3)")
     s["VSContrl"] = d.integer("VSContrl")
     if s["VSContrl"] not in (0, 1):
         raise d.error(d.pos, "VSContrl = 0 or 1 (simple variable-speed control)", str(s["VSContrl"]))
@@ -424,6 +429,22 @@ def _read_servodyn(path: Path) -> dict[str, Any]:
     s["YawSpr"] = d.real("YawSpr")
     s["YawDamp"] = d.real("YawDamp")
     return s
+
+
+def _check_held_pitch(servo: dict[str, Any], bl_pitch: float, ed_name: str) -> None:
+    """Refuse a deck whose ServoDyn would hold another pitch than ElastoDyn's initial ``BlPitch``.
+
+    With ``PCMode = 0`` ServoDyn commands ``BlPitchCom = PitNeut`` at every step (ServoDyn.f90,
+    Pitch_CalcOutput: "maintain initial pitch angles"), and ElastoDyn without ``PitchDOF`` takes that command
+    as the blade pitch (ElastoDyn.f90, ED_CalcOutput ``y%BlPitch = u%BlPitchCom``); ``BlPitch`` only sets the
+    pitch at t = 0. A kanewt case holds one pitch for the whole run, so the two must agree.
+    """
+    pitneut = servo["PitNeut"]
+    if any(p != bl_pitch for p in pitneut):
+        file, line = servo["PitNeut_at"]
+        raise DeckError(file, line, f"PitNeut(1..3) = ElastoDyn's BlPitch = {bl_pitch!r} deg (with PCMode = 0 "
+                        "ServoDyn holds the pitch at PitNeut)", f"PitNeut = {pitneut} deg",
+                        f"BlPitch is read from {ed_name}")
 
 
 __all__ = ["Deck", "DeckCase", "read_deck", "to_float_or_default"]
