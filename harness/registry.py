@@ -20,7 +20,8 @@ if TYPE_CHECKING:
     from harness.results import Result
     from harness.spec.model import TurbineSpec
 
-BACKEND_PACKAGES = ("backends.kane_native", "backends.exudyn", "backends.lagrange_symbolic", "backends.reduced")
+BACKEND_PACKAGES = ("backends.kane_native", "backends.exudyn", "backends.lagrange_symbolic", "backends.reduced",
+                    "backends.openfast")
 
 
 @dataclass

@@ -69,7 +69,8 @@ def _spec_fields(vt: dict[str, Any]) -> dict[str, Any]:
     edb = edb[0] if isinstance(edb, list) else edb
     adb = adb[0] if isinstance(adb, list) else adb
     out: dict[str, Any] = {"environment.Gravity": vt["Fst"]["Gravity"],
-                           "environment.AirDens": _default(ad.get("AirDens", "default"), vt["Fst"]["AirDens"])}
+                           "environment.AirDens": _default(ad.get("AirDens", "default"), vt["Fst"]["AirDens"])
+                           if vt["Fst"]["CompAero"] == 2 else None}
     for k in _ED_SCALARS:
         out[f"{_SECTION_OF.get(k, 'nacelle')}.{k}"] = ed[k]
     out["rotor.PreCone"] = [ed[f"PreCone({k})"] for k in (1, 2, 3)]
@@ -88,8 +89,17 @@ def _spec_fields(vt: dict[str, Any]) -> dict[str, Any]:
     for k in ("AdjTwMa", "AdjFASt", "AdjSSSt", "HtFract", "TMassDen", "TwFAStif", "TwSSStif", "TwFAM1Sh",
               "TwFAM2Sh", "TwSSM1Sh", "TwSSM2Sh"):
         out[f"tower.{k}"] = edt[k]
-    for k in ("BlSpn", "BlCrvAC", "BlSwpAC", "BlCrvAng", "BlTwist", "BlChord", "BlAFID"):
-        out[f"aero_blade.{k}"] = adb[k]
+    if vt["Fst"]["CompAero"] == 2:
+        out.update(_aero_fields(ad, adb))
+    out["name"] = None  # the ElastoDyn title, which openfast_io does not keep
+    out["blade.PitchAxis"] = None  # not read by openfast_io
+    return out
+
+
+def _aero_fields(ad: dict[str, Any], adb: dict[str, Any]) -> dict[str, Any]:
+    """The AeroDyn part (openfast_io reads the AeroDyn files only when ``CompAero = 2``)."""
+    out: dict[str, Any] = {f"aero_blade.{k}": adb[k] for k in ("BlSpn", "BlCrvAC", "BlSwpAC", "BlCrvAng",
+                                                                "BlTwist", "BlChord", "BlAFID")}
     for i, (name, tables) in enumerate(zip(ad["AFNames"], ad["af_data"], strict=True)):
         t = tables[0]
         out[f"airfoils[{i}].name"] = Path(name).stem
@@ -98,8 +108,6 @@ def _spec_fields(vt: dict[str, Any]) -> dict[str, Any]:
     out.update({f"aero.{k}": bool(ad[k]) for k in ("TipLoss", "HubLoss", "TanInd", "AIDrag", "TIDrag", "UseBlCm")})
     out["aero.IndToler"] = _default(ad["IndToler"], 5e-10)
     out["aero.Skew_Mod"] = ad["Skew_Mod"]
-    out["name"] = None  # the ElastoDyn title, which openfast_io does not keep
-    out["blade.PitchAxis"] = None  # not read by openfast_io
     return out
 
 
@@ -125,14 +133,12 @@ def _case_fields(vt: dict[str, Any]) -> dict[str, Any]:
 
 
 def openfast_io_fields(fst: str | os.PathLike[str]) -> dict[str, Any]:
-    """openfast_io's reading of the deck ``fst`` under kanewt's dotted field names (``None``: not read).
+    """openfast_io's reading of the deck ``fst`` under kanewt's dotted field names.
 
-    The deck must have AeroDyn on (``CompAero = 2``): openfast_io reads the AeroDyn files only then.
+    A field openfast_io does not read is absent (the aerodynamic fields when ``CompAero /= 2``, the wind
+    when ``CompInflow /= 1``) or ``None`` (``name``, ``blade.PitchAxis``).
     """
     vt = read_fst_vt(fst)
-    if vt["Fst"]["CompAero"] != 2:
-        raise DeckError(str(fst), None, "CompAero = 2 (openfast_io reads the AeroDyn files only then)",
-                        str(vt["Fst"]["CompAero"]))
     return {**_spec_fields(vt), **_case_fields(vt)}
 
 
@@ -153,7 +159,8 @@ def crosscheck(fst: str | os.PathLike[str], rtol: float = 1e-12) -> list[str]:
     """Differences between kanewt's reading and openfast_io's reading of the deck ``fst`` (empty: agree).
 
     Each entry reads ``field: kanewt value != openfast_io value``; fields openfast_io does not read
-    (``name``, ``blade.PitchAxis``) are skipped, and so is the wind when InflowWind is off.
+    (``name``, ``blade.PitchAxis``, the wind when InflowWind is off, the aerodynamics when AeroDyn is off)
+    are skipped.
     """
     deck = read_deck(fst)
     case = case_from_deck(deck.case)
@@ -164,10 +171,12 @@ def crosscheck(fst: str | os.PathLike[str], rtol: float = 1e-12) -> list[str]:
     mine.update({"case.aero_enabled": case.aero_enabled, "case.vscontrl": case.vscontrl, "case.gravity": case.gravity,
                  "case.sim.tmax": case.sim.tmax, "case.sim.dt": case.sim.dt, "case.sim.dt_out": case.sim.dt_out})
     theirs = openfast_io_fields(fst)
+    aero_off = not case.aero_enabled
     diffs = []
     for name in sorted(mine):
         if name not in theirs:
-            if not name.startswith("case.wind."):
+            unread = name.startswith("case.wind.") or (aero_off and name.startswith(("aero", "airfoils")))
+            if not unread:
                 diffs.append(f"{name}: read by kanewt, not by openfast_io")
             continue
         if theirs[name] is None:

@@ -1,0 +1,25 @@
+"""openfast: OpenFAST v5 itself as a backend, a reference for any spec and case on demand.
+
+The deck is written by :mod:`harness.deck.writer`; the executable is found through the backend option
+``exe``, the environment variable ``KANEWT_OPENFAST`` or ``openfast`` on ``PATH``
+(:mod:`backends.openfast.executable`). Linearization (``modes``) is not provided yet: OpenFAST's ``.lin``
+files would be read by ``harness.physics.modal.lin_files``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from harness.registry import Backend
+
+
+def backends() -> list[Backend]:
+    from backends.openfast.executable import version
+    from backends.openfast.run import simulate
+    from harness.registry import Backend
+
+    return [Backend(
+        name="openfast",
+        description="OpenFAST v5 (ElastoDyn, AeroDyn, InflowWind, ServoDyn) on the deck kanewt writes for the case",
+        simulate=simulate, version=version)]
