@@ -18,8 +18,11 @@ Three parts of openfast_io 5.0.0's writer are replaced, each for a stated reason
 * the fixed title line "Generated with OpenFAST_IO" of each file is replaced by the spec and case names
   (ElastoDyn's title is the spec name kanewt's reader returns).
 
-The deck reads back through :func:`harness.deck.openfast.read_deck` to the same spec and case (up to
-``TimGenOn`` when ``VSContrl = 0``: see :func:`harness.deck.fst_vt.servodyn`).
+The deck reads back through :func:`harness.deck.openfast.read_deck` to the same case and spec, with two
+exceptions that the deck format imposes: an OpenFAST deck has one ``Gravity``, the case's (the one kanewt's
+backends simulate with), which is also read back as the spec's ``environment.Gravity``; and with
+``VSContrl = 0`` the spec's ``TimGenOn`` is replaced by a time after ``TMax`` (see
+:func:`harness.deck.fst_vt.servodyn`).
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ import copy
 import hashlib
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -181,13 +184,28 @@ def _check_names(spec: TurbineSpec, root: str) -> None:
 
 def build_fst_vt(spec: TurbineSpec, case: Case, *, outlist: Sequence[str] = DEFAULT_OUTLIST,
                  blade_out_nodes: Sequence[int] = AD_OUT_NODES, wind_file: WindFile | None = None,
-                 dll: DllController | None = None) -> dict[str, Any]:
-    """The deck as openfast_io's ``fst_vt`` dictionary (also usable with openfast_io's own tools)."""
+                 dll: DllController | None = None,
+                 overrides: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
+    """The deck as openfast_io's ``fst_vt`` dictionary (also usable with openfast_io's own tools).
+
+    ``overrides`` sets variables by module and openfast_io name, e.g. ``{"Fst": {"Linearize": True,
+    "NLinTimes": 2, "LinTimes": [30.0, 60.0]}}`` for an OpenFAST linearization; only existing variables of the
+    modules written here may be set.
+    """
     nodes = tuple(int(k) for k in blade_out_nodes)
     n_ad = len(spec.aero_blade.BlSpn)
     if not 1 <= len(nodes) <= 9 or any(not 1 <= k <= n_ad for k in nodes):
         raise KanewtError(f"blade_out_nodes {nodes}: AeroDyn outputs 1 to 9 nodes among 1..{n_ad} (NumBlNds)")
     vt = fst_vt(spec, case, blade_out_nodes=nodes, wind_file=wind_file, dll=dll)
+    for module, values in (overrides or {}).items():
+        target = vt.get(module)
+        if not isinstance(target, dict) or not target or module == "BeamDyn":
+            raise KanewtError(f"overrides: no module {module!r}; modules: Fst, ElastoDyn, ElastoDynBlade, "
+                              "ElastoDynTower, InflowWind, AeroDyn, AeroDynBlade, ServoDyn")
+        unknown = sorted(set(values) - set(target))
+        if unknown:
+            raise KanewtError(f"overrides: {module} has no variable(s) {', '.join(unknown)}")
+        target.update(values)
     vt["outlist"] = _outlist(outlist)
     return vt
 
@@ -195,18 +213,21 @@ def build_fst_vt(spec: TurbineSpec, case: Case, *, outlist: Sequence[str] = DEFA
 def write_deck(spec: TurbineSpec, case: Case, folder: str | os.PathLike[str], *,
                outlist: Sequence[str] = DEFAULT_OUTLIST, root: str = "kanewt",
                blade_out_nodes: Sequence[int] = AD_OUT_NODES, wind_file: WindFile | None = None,
-               dll: DllController | None = None) -> Path:
+               dll: DllController | None = None,
+               overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Path:
     """Write the OpenFAST v5 deck of ``spec`` and ``case`` into ``folder``; return the ``.fst`` path.
 
     ``outlist`` are the output channels (OpenFAST names, any module among ElastoDyn, ServoDyn, AeroDyn,
     InflowWind); ``blade_out_nodes`` are AeroDyn's ``BlOutNd`` for the ``B1N<m>...`` channels (kanewt's
     :data:`~harness.aero.rotor.AD_OUT_NODES` by default). ``wind_file`` replaces the steady wind by an
     InflowWind uniform or TurbSim file; ``dll`` replaces ``PCMode = 0`` and the case's ``VSContrl`` by a
-    Bladed-style controller. The spec is validated first (:func:`harness.spec.validate.validate`).
+    Bladed-style controller; ``overrides`` sets any other variable (see :func:`build_fst_vt`). The spec is
+    validated first (:func:`harness.spec.validate.validate`).
     """
     spec = validate(spec, f"spec of the deck for case {case.name!r}")
     _check_names(spec, root)
-    vt = build_fst_vt(spec, case, outlist=outlist, blade_out_nodes=blade_out_nodes, wind_file=wind_file, dll=dll)
+    vt = build_fst_vt(spec, case, outlist=outlist, blade_out_nodes=blade_out_nodes, wind_file=wind_file, dll=dll,
+                      overrides=overrides)
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     writer = _writer_class()()

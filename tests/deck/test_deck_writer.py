@@ -209,3 +209,14 @@ def test_wind_file_and_dll_hooks(tmp_path: Path) -> None:
 def test_never_is_after_the_run() -> None:
     assert never(100.0) == 9999.9 and never(5000.0) == 50000.0
     assert all(never(t) > t for t in (1e-3, 1.0, 1e4, 1e5)) and math.isfinite(never(1e5))
+
+
+def test_overrides_hook_for_linearization(tmp_path: Path) -> None:
+    lin = {"Fst": {"Linearize": True, "CalcSteady": True, "NLinTimes": 36, "TrimCase": 3}}
+    vt = read_fst_vt(write_deck(default_spec(), get_case("rated_steady"), tmp_path / "a", overrides=lin))
+    # (openfast_io 5.0.0 keeps these two flags as the strings it read)
+    assert (str(vt["Fst"]["Linearize"]), str(vt["Fst"]["CalcSteady"]), vt["Fst"]["NLinTimes"]) == ("True", "True", 36)
+    with pytest.raises(KanewtError, match="Fst has no variable.s. Linearise"):
+        write_deck(default_spec(), get_case("rated_steady"), tmp_path / "b", overrides={"Fst": {"Linearise": 1}})
+    with pytest.raises(KanewtError, match="no module 'HydroDyn'"):
+        write_deck(default_spec(), get_case("rated_steady"), tmp_path / "c", overrides={"HydroDyn": {"x": 1}})
