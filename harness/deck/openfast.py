@@ -114,8 +114,7 @@ def read_deck(fst_path: str | Path) -> Deck:
     ad_path = _resolve(fst, ad_name, "the AeroDyn file", "AeroFile")
     aero_blade, airfoils, aero_opts, ad_air = _read_aerodyn(ad_path)
     servo = _read_servodyn(_resolve(fst, srv_name, "the ServoDyn file", "ServoFile"))
-    if comp["CompServo"] == 1:
-        _check_held_pitch(servo, ed["initial"]["BlPitch"], ed["path"])
+    _check_held_pitch(servo, ed, comp["CompServo"])
     vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
     if comp["CompServo"] != 1:
         # OpenFAST without ServoDyn: no yaw spring and no generator torque.
@@ -431,20 +430,20 @@ def _read_servodyn(path: Path) -> dict[str, Any]:
     return s
 
 
-def _check_held_pitch(servo: dict[str, Any], bl_pitch: float, ed_name: str) -> None:
-    """Refuse a deck whose ServoDyn would hold another pitch than ElastoDyn's initial ``BlPitch``.
+def _check_held_pitch(servo: dict[str, Any], ed: dict[str, Any], comp_servo: int) -> None:
+    """Refuse a deck whose ServoDyn (``CompServo = 1``) would hold another pitch than ElastoDyn's ``BlPitch``.
 
     With ``PCMode = 0`` ServoDyn commands ``BlPitchCom = PitNeut`` at every step (ServoDyn.f90,
     Pitch_CalcOutput: "maintain initial pitch angles"), and ElastoDyn without ``PitchDOF`` takes that command
     as the blade pitch (ElastoDyn.f90, ED_CalcOutput ``y%BlPitch = u%BlPitchCom``); ``BlPitch`` only sets the
     pitch at t = 0. A kanewt case holds one pitch for the whole run, so the two must agree.
     """
-    pitneut = servo["PitNeut"]
-    if any(p != bl_pitch for p in pitneut):
+    pitneut, bl_pitch = servo["PitNeut"], ed["initial"]["BlPitch"]
+    if comp_servo == 1 and any(p != bl_pitch for p in pitneut):
         file, line = servo["PitNeut_at"]
         raise DeckError(file, line, f"PitNeut(1..3) = ElastoDyn's BlPitch = {bl_pitch!r} deg (with PCMode = 0 "
                         "ServoDyn holds the pitch at PitNeut)", f"PitNeut = {pitneut} deg",
-                        f"BlPitch is read from {ed_name}")
+                        f"BlPitch is read from {ed['path']}")
 
 
 __all__ = ["Deck", "DeckCase", "read_deck", "to_float_or_default"]
