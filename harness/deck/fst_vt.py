@@ -265,6 +265,8 @@ def servodyn(spec: TurbineSpec, case: Case, dll: DllController | None = None) ->
     g, y, ini = spec.generator, spec.yaw, case.initial
     off = never(case.sim.tmax)
     v: dict[str, Any] = {"Echo": False, "DT": DEFAULT, "PCMode": 0, "TPCOn": 0.0}
+    # Override manoeuvres never start (TPitManS, TYawManS after TMax); their rates must still be non-zero
+    # (ServoDyn.f90, ValidatePrimaryData).
     for k in (1, 2, 3):
         v.update({f"PitNeut({k})": _f(ini.BlPitch), f"PitSpr({k})": 0.0, f"PitDamp({k})": 0.0,
                   f"TPitManS({k})": off, f"PitManRat({k})": 8.0, f"BlPitchF({k})": _f(ini.BlPitch)})
