@@ -11,13 +11,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from harness.registry import Backend
+    from harness.run.registry import Backend
 
 
 def backends() -> list[Backend]:
     from backends.openfast.executable import version
     from backends.openfast.run import simulate
-    from harness.registry import Backend
+    from harness.run.registry import Backend
 
     return [Backend(
         name="openfast",

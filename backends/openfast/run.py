@@ -29,11 +29,11 @@ from pathlib import Path
 from typing import Any
 
 from backends.openfast.executable import OpenFASTExe, find_executable, identify
-from harness.cases import Case
 from harness.deck.writer import deck_files, deck_hash, write_deck
 from harness.errors import CaseError, KanewtError, SimulationError
-from harness.registry import SimOptions
 from harness.results import Result, read_out
+from harness.run.registry import SimOptions
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 OPTIONS = ("exe", "run_dir", "timeout")

@@ -4,7 +4,7 @@
 dictionary. :func:`openfast_io_fields` maps that dictionary onto the dotted names of
 :func:`harness.spec.model.iter_fields` (``rotor.TipRad``, ``blade.BMassDen``, ``airfoils[2].cl``, ...) and of
 the case (``case.initial.RotSpeed``, ``case.dofs.YawDOF``, ...), and :func:`crosscheck` compares it with
-kanewt's own strict reader (:func:`harness.deck.openfast.read_deck`): two independent readers of the same
+kanewt's own strict reader (:func:`harness.deck.reader.read_deck`): two independent readers of the same
 files must agree on every value kanewt uses.
 
 One known difference is reported, not hidden: openfast_io 5.0.0 reads the ElastoDyn blade table by column
@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from harness.cases import case_from_deck
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.errors import DeckError
+from harness.spec.cases import case_from_deck
 from harness.spec.model import iter_fields
 
 __all__ = ["crosscheck", "openfast_io_fields", "read_fst_vt"]

@@ -15,7 +15,7 @@ runs exactly the model kanewt's case describes:
   skew momentum correction, no DBEMT, no unsteady aerodynamics (``UA_Mod = 0``, ``AoA34 = False``), no
   tower influence or drag, one polar table per airfoil (``AFTabMod = 1``) interpolated linearly;
 * InflowWind: steady power-law wind (``WindType = 1``) about 90 m (kanewt's shear law,
-  :data:`harness.aero.rotor.SteadyWind`), or a wind file (:class:`WindFile`);
+  :data:`harness.physics.aero.rotor.SteadyWind`), or a wind file (:class:`WindFile`);
 * ServoDyn: ``VSContrl`` from the case (simple VS law or none), the yaw spring/damper about ``YawNeut``
   (``YCMode = 0``), no pitch control (``PCMode = 0``) with ``PitNeut = BlPitch`` because ServoDyn, not
   ElastoDyn, then holds the pitch (ServoDyn.f90, Pitch_CalcOutput), or a Bladed-style DLL
@@ -31,10 +31,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from harness.cases import Case
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
-#: InflowWind reference height of kanewt's power-law shear (m); see harness.aero.spec.steady_wind.
+#: InflowWind reference height of kanewt's power-law shear (m); see harness.physics.aero.from_spec.steady_wind.
 REF_HEIGHT = 90.0
 #: A time never reached by a run of ``tmax`` seconds (s).
 NEVER = 9999.9

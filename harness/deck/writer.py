@@ -18,7 +18,7 @@ Three parts of openfast_io 5.0.0's writer are replaced, each for a stated reason
 * the fixed title line "Generated with OpenFAST_IO" of each file is replaced by the spec and case names
   (ElastoDyn's title is the spec name kanewt's reader returns).
 
-The deck reads back through :func:`harness.deck.openfast.read_deck` to the same case and spec, with two
+The deck reads back through :func:`harness.deck.reader.read_deck` to the same case and spec, with two
 exceptions that the deck format imposes: an OpenFAST deck has one ``Gravity``, the case's (the one kanewt's
 backends simulate with), which is also read back as the spec's ``environment.Gravity``; and with
 ``VSContrl = 0`` the spec's ``TimGenOn`` is replaced by a time after ``TMax`` (see
@@ -35,10 +35,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from harness.aero.rotor import AD_OUT_NODES
-from harness.cases import Case
 from harness.deck.fst_vt import DllController, WindFile, fst_vt
 from harness.errors import KanewtError
+from harness.physics.aero.rotor import AD_OUT_NODES
+from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 from harness.spec.validate import validate
 
@@ -219,7 +219,7 @@ def write_deck(spec: TurbineSpec, case: Case, folder: str | os.PathLike[str], *,
 
     ``outlist`` are the output channels (OpenFAST names, any module among ElastoDyn, ServoDyn, AeroDyn,
     InflowWind); ``blade_out_nodes`` are AeroDyn's ``BlOutNd`` for the ``B1N<m>...`` channels (kanewt's
-    :data:`~harness.aero.rotor.AD_OUT_NODES` by default). ``wind_file`` replaces the steady wind by an
+    :data:`~harness.physics.aero.rotor.AD_OUT_NODES` by default). ``wind_file`` replaces the steady wind by an
     InflowWind uniform or TurbSim file; ``dll`` replaces ``PCMode = 0`` and the case's ``VSContrl`` by a
     Bladed-style controller; ``overrides`` sets any other variable (see :func:`build_fst_vt`). The spec is
     validated first (:func:`harness.spec.validate.validate`).

@@ -16,11 +16,11 @@ import pytest
 
 from backends.openfast import executable as exe_mod
 from backends.openfast.run import fatal_message
-from harness.cases import Case, get_case
 from harness.errors import KanewtError, SimulationError
-from harness.registry import SimOptions, get_backend
 from harness.results import Result, read_out
+from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
+from harness.spec.cases import Case, get_case
 
 REPO = Path(__file__).resolve().parents[2]
 REFERENCES = REPO.parent / "shared" / "reference" / "openfast"

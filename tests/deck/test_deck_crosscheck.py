@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.deck.crosscheck import crosscheck, openfast_io_fields, read_fst_vt
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.spec.model import iter_fields
 
 #: The NREL 5MW Blade.dat has PitchAxis as its second column; openfast_io takes columns 2-5 as StrcTwst..FlpStff.

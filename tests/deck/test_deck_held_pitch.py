@@ -10,11 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from harness.cases import Initial, case_from_deck, get_case
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.deck.writer import write_deck
 from harness.errors import DeckError
 from harness.spec import default_spec
+from harness.spec.cases import Initial, case_from_deck, get_case
 
 
 def _pitched_deck(folder: Path, pitch: float) -> Path:

@@ -10,10 +10,10 @@ from typing import Any
 
 import numpy as np
 
-from harness.cases import get_case
 from harness.deck.crosscheck import read_fst_vt
 from harness.deck.writer import DEFAULT_OUTLIST, write_deck
 from harness.spec import default_spec
+from harness.spec.cases import get_case
 
 MODULES = ("Fst", "ElastoDyn", "ElastoDynTower", "InflowWind", "AeroDyn", "AeroDynBlade", "ServoDyn")
 _UA = ("alpha0 alpha1 alpha2 eta_e C_nalpha T_f0 T_V0 T_p T_VL b1 b2 b5 A1 A2 A5 S1 S2 S3 S4 Cn1 Cn2 St_sh Cd0 Cm0 "

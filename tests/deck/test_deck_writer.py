@@ -13,13 +13,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from harness.cases import DOF_FLAGS, Case, Initial, Sim, Wind, builtin_case_names, case_from_deck, get_case
 from harness.deck.crosscheck import crosscheck, read_fst_vt
 from harness.deck.fst_vt import DllController, WindFile, never
-from harness.deck.openfast import read_deck
+from harness.deck.reader import read_deck
 from harness.deck.writer import DEFAULT_OUTLIST, write_deck
 from harness.errors import DeckError, KanewtError, SpecError
 from harness.spec import default_spec
+from harness.spec.cases import DOF_FLAGS, Case, Initial, Sim, Wind, builtin_case_names, case_from_deck, get_case
 from harness.spec.model import TurbineSpec, iter_fields
 
 RTOL = 1e-12

@@ -1,0 +1,139 @@
+"""The architecture the README describes, held by the source itself.
+
+* Layers: a backend imports ``harness`` and never another backend; ``harness`` never imports ``backends``
+  (the registry finds backend packages by name, through :func:`importlib.import_module`).
+* No import cycles between kanewt's modules (imports inside functions count as well).
+* Size: no module over 500 lines and no function over 80 lines, except compiled kernels, each of which
+  says so in one docstring line starting ``Compiled kernel:`` with the reason.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = ("harness", "backends")
+MAX_MODULE_LINES = 500
+MAX_FUNCTION_LINES = 80
+
+
+def _modules() -> dict[str, Path]:
+    mods: dict[str, Path] = {}
+    for pkg in PACKAGES:
+        for path in sorted((REPO / pkg).rglob("*.py")):
+            parts = path.relative_to(REPO).with_suffix("").parts
+            name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+            mods[name] = path
+    return mods
+
+
+MODULES = _modules()
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """kanewt modules imported by ``name`` (absolute and relative, at any depth of the file)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        targets: list[str] = []
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*up, base] if base else up)
+            targets = [base] + [f"{base}.{a.name}" for a in node.names]
+        for t in targets:
+            while t and t not in MODULES:
+                t = t.rpartition(".")[0]
+            if t and t != name:
+                found.add(t)
+    return found
+
+
+GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
+
+
+def _backend_of(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if parts[0] == "backends" and len(parts) > 1 else None
+
+
+def test_harness_never_imports_a_backend() -> None:
+    bad = sorted(f"{m} -> {t}" for m, ts in GRAPH.items() if m.startswith("harness") for t in ts
+                 if t.startswith("backends"))
+    assert not bad, bad
+
+
+def test_no_backend_imports_another_backend() -> None:
+    bad = sorted(f"{m} -> {t}" for m, ts in GRAPH.items() for t in ts
+                 if _backend_of(m) and _backend_of(t) and _backend_of(t) != _backend_of(m))
+    assert not bad, bad
+
+
+def test_no_import_cycles() -> None:
+    """Tarjan's strongly connected components of the module graph; a package importing its own
+    submodules (``__init__`` re-exports) is not a cycle unless a submodule imports the package back."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles: list[list[str]] = []
+
+    def edges(m: str) -> list[str]:
+        return [t for t in GRAPH[m] if not (m.startswith(t + ".") and MODULES[t].name == "__init__.py")]
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in edges(v):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                cycles.append(sorted(comp))
+
+    for m in sorted(MODULES):
+        if m not in index:
+            visit(m)
+    assert not cycles, cycles
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_module_size(name: str) -> None:
+    n = len(MODULES[name].read_text(encoding="utf-8").splitlines())
+    assert n <= MAX_MODULE_LINES, f"{MODULES[name].relative_to(REPO)} has {n} lines (> {MAX_MODULE_LINES})"
+
+
+def _long_functions(path: Path) -> list[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            length = node.end_lineno - node.lineno + 1
+            doc = ast.get_docstring(node) or ""
+            kernel = any(line.strip().startswith("Compiled kernel:") for line in doc.splitlines())
+            if length > MAX_FUNCTION_LINES and not kernel:
+                out.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name} ({length} lines)")
+    return out
+
+
+def test_function_size() -> None:
+    long = [f for path in MODULES.values() for f in _long_functions(path)]
+    assert not long, long
