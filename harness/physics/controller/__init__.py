@@ -1,0 +1,1 @@
+"""ServoDyn-style controllers: the Bladed-style DLL interface (ROSCO), pitch handling, loose coupling."""

@@ -1,0 +1,173 @@
+"""ServoDyn with a Bladed DLL in OpenFAST's loose coupling (``ModCoupling = 1``, ``InterpOrder = 1``, ``NumCrctn = 0``).
+
+What OpenFAST v5.0.0 does (``FAST_Subs.f90``: ``FAST_Prework_T``, ``FAST_UpdateStates_T``;
+``FAST_Solver.f90``: ``FAST_SolverStep0``, ``FAST_SolverStep``, ``FAST_CalcOutputsAndSolveForInputs``;
+``FAST_Funcs.f90``: ``FAST_ExtrapInterp``, ``FAST_InitInputStateArrays``; ``FAST_Mapping.f90``:
+``FAST_InputSolve`` transfers only mappings whose source module has computed its output in the
+current step, ``Mapping%Ready``):
+
+Initial step (t = 0, ``FAST_SolverStep0``): ElastoDyn and InflowWind compute their outputs with their
+*initial* inputs (ElastoDyn: no aerodynamic loads, zero generator torque, ``BlPitchCom`` = initial
+``BlPitch``); ServoDyn's inputs are mapped from them and ``SrvD_CalcOutput(0)`` makes the DLL's first
+call (``avrSWAP(1) = 0``, t = 0). Its outputs become ElastoDyn's inputs at t = 0, then AeroDyn; after the
+input-output solve ServoDyn's input at t = 0 is re-mapped from ElastoDyn's final outputs ``y_0`` (the
+"post" input solve). ``FAST_InitInputStateArrays`` copies every module's input at t = 0 to the older
+slot (times ``[0, -DT]``).
+
+Each step ``t_n -> t_n+1``:
+
+1. ``FAST_ExtrapInterp``: every module's input is linearly extrapolated to ``t_n+1`` from its inputs at
+   ``t_n`` and ``t_n-1`` (``SrvD_Input_ExtrapInterp1``, ``ED_Input_ExtrapInterp1``; angles through
+   ``Angles_ExtrapInterp``); the history shifts to times ``[t_n+1, t_n]``.
+2. ServoDyn (first of the "Option 2" modules): its input solve transfers nothing (ElastoDyn and
+   InflowWind have not computed anything yet in this step), so its input at ``t_n+1`` stays the
+   extrapolation ``u_n+1 = 2 y_n - y_n-1`` of ElastoDyn's outputs (``y_-1 = y_0`` in the first step).
+   ``SrvD_UpdateStates(t_n)`` calls the DLL with time ``t_n+1`` and these extrapolated measurements;
+   ``SrvD_CalcOutput(t_n+1)`` then gives the commands at ``t_n+1`` (``GenPwr`` is computed with the
+   extrapolated generator speed: the reference ``.out`` confirms ``GenPwr/(GenTq GenEff)`` equals
+   ``2 GenSpeed(t_n) - GenSpeed(t_n-1)`` to its printed precision).
+3. ElastoDyn: its input solve takes ServoDyn's new outputs (ready) but not AeroDyn's (not ready), so its
+   input at ``t_n+1`` holds ServoDyn's commands at ``t_n+1`` and AeroDyn's loads *extrapolated* from
+   ``t_n`` and ``t_n-1``; its input at ``t_n`` holds ServoDyn's commands at ``t_n`` and the loads at
+   ``t_n``. ``ED_UpdateStates`` (ABM4, RK4 in the first steps) evaluates its inputs at the stage times
+   by linear interpolation in this history: ServoDyn's commands (``BlPitchCom``, ``GenTrq``, ``YawMom``,
+   ``HSSBrTrqC``) are *interpolated* between ``t_n`` and ``t_n+1`` (:meth:`LooseServoCoupling.ed_inputs`),
+   the aerodynamic loads extrapolated.
+4. InflowWind, AeroDyn update and compute at ``t_n+1``; ElastoDyn's outputs ``y_n+1`` are recomputed with
+   the new loads; the post input solve maps them into ServoDyn's input at ``t_n+1`` (the history the next
+   extrapolation uses).
+
+With ``DLL_DT = k DT`` the DLL is called only every k-th step (the demands are held otherwise, see
+:meth:`~harness.physics.controller.servodyn.BladedInterface.call_dll`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+
+from harness.physics.controller.avrswap import ServoInputs
+from harness.physics.controller.pitch import angles_extrap_interp, elastodyn_pitch_input
+from harness.physics.controller.servodyn import BladedInterface, ServoOutputs
+
+__all__ = ["extrapolate_inputs", "interpolate_outputs", "LooseServoCoupling"]
+
+_ANGLES = {"yaw", "yaw_err", "wind_dir", "yaw_angle"}   # Angles_ExtrapInterp in SrvD_Input_ExtrapInterp1
+_FIELDS = tuple(f.name for f in fields(ServoInputs))
+
+
+def extrapolate_inputs(y_n: ServoInputs, y_prev: ServoInputs) -> ServoInputs:
+    """ServoDyn's input at ``t_n+1`` from its inputs at ``t_n`` and ``t_n-1`` (``SrvD_Input_ExtrapInterp1``).
+
+    ``2 y_n - y_prev`` per field; ``bl_pitch``, ``yaw``, ``yaw_err``, ``wind_dir``, ``yaw_angle`` through
+    :func:`angles_extrap_interp`; the azimuth ``lss_tip_pxa`` plainly (ServoDyn does too, so the value is
+    off by 2 pi for the one step where the azimuth wraps; only its sine and cosine are meaningful).
+    """
+    changes: dict[str, object] = {}
+    for name in _FIELDS:
+        a, b = getattr(y_n, name), getattr(y_prev, name)
+        if name == "bl_pitch":
+            changes[name] = tuple(angles_extrap_interp(x, y, 0.0, -1.0, 1.0) for x, y in zip(a, b, strict=True))
+        elif name in _ANGLES:
+            changes[name] = angles_extrap_interp(a, b, 0.0, -1.0, 1.0)
+        elif isinstance(a, tuple):
+            changes[name] = tuple(2.0 * x - y for x, y in zip(a, b, strict=True))
+        else:
+            changes[name] = 2.0 * a - b
+    return ServoInputs(**changes)  # type: ignore[arg-type]
+
+
+def _lerp(a: float | None, b: float | None, s: float) -> float | None:
+    if a is None or b is None:
+        return None
+    return a + s * (b - a)
+
+
+def interpolate_outputs(out_n: ServoOutputs, out_next: ServoOutputs, s: float) -> ServoOutputs:
+    """ElastoDyn's view of ServoDyn's outputs at ``t_n + s DT`` (``ED_Input_ExtrapInterp1``; ``s`` in [0, 1]).
+
+    ``BlPitchCom`` per blade through :func:`~harness.physics.controller.pitch.elastodyn_pitch_input`,
+    ``GenTrq``, ``YawMom``, ``HSSBrTrqC`` (and the other fields) linearly.
+    """
+    return ServoOutputs(
+        time=out_n.time + s * (out_next.time - out_n.time),
+        bl_pitch_com=elastodyn_pitch_input(out_n.bl_pitch_com, out_next.bl_pitch_com, s),
+        bl_prate_com=out_n.bl_prate_com + s * (out_next.bl_prate_com - out_n.bl_prate_com),
+        gen_trq=_lerp(out_n.gen_trq, out_next.gen_trq, s),
+        elec_pwr=_lerp(out_n.elec_pwr, out_next.elec_pwr, s),
+        yaw_mom=_lerp(out_n.yaw_mom, out_next.yaw_mom, s),
+        yaw_pos_com=_lerp(out_n.yaw_pos_com, out_next.yaw_pos_com, s),
+        yaw_rate_com=_lerp(out_n.yaw_rate_com, out_next.yaw_rate_com, s),
+        hss_br_trq_c=_lerp(out_n.hss_br_trq_c, out_next.hss_br_trq_c, s),
+        bl_airfoil_com=out_n.bl_airfoil_com + s * (out_next.bl_airfoil_com - out_n.bl_airfoil_com),
+    )
+
+
+class LooseServoCoupling:
+    """The ServoDyn side of a loose-coupling step loop (see the module docstring).
+
+    Use::
+
+        cpl = LooseServoCoupling(interface)
+        out0 = cpl.start(y0)                 # t = 0: the DLL's initialisation call
+        for n in range(n_steps):
+            out_next = cpl.step()            # DLL call at t_n+1 with 2 y_n - y_n-1
+            ...  # integrate the structure over [t_n, t_n+1] with cpl.ed_inputs(s)
+            cpl.record(y_next)               # ElastoDyn's outputs at t_n+1
+        cpl.close()                          # final call, avrSWAP(1) = -1
+    """
+
+    def __init__(self, interface: BladedInterface) -> None:
+        self.interface = interface
+        self.dt = interface.settings.dt
+        self.n = 0
+        self._y: list[ServoInputs] = []
+        self.out_n: ServoOutputs | None = None
+        self.out_next: ServoOutputs | None = None
+        self.last_inputs: ServoInputs | None = None
+
+    def start(self, y0: ServoInputs, y_init: ServoInputs | None = None) -> ServoOutputs:
+        """ServoDyn at t = 0: the DLL's first call with ``y_init`` (default ``y0``), then history ``[y0, y0]``.
+
+        ``y_init`` is ElastoDyn's output at t = 0 computed with its *initial* inputs (no aerodynamic loads),
+        which is what the first call sees in OpenFAST; it differs from ``y0`` only in load- and
+        acceleration-dependent records (14, 30-32, 53, 54, 69-84, 109-112), not in speeds, pitch, azimuth.
+        """
+        self.last_inputs = y_init or y0
+        self.out_n = self.interface.calc_output(0.0, self.last_inputs)
+        self.out_next = None
+        self._y = [y0, y0]
+        self.n = 0
+        return self.out_n
+
+    def step(self) -> ServoOutputs:
+        """ServoDyn's update from ``t_n`` to ``t_n+1`` and its outputs at ``t_n+1`` (call before the structure step)."""
+        if self.out_n is None:
+            raise RuntimeError("LooseServoCoupling.start() must come first")
+        if self.out_next is not None:
+            raise RuntimeError("LooseServoCoupling.record() must follow each step()")
+        t_n = self.n * self.dt
+        u_next = extrapolate_inputs(self._y[-1], self._y[-2])
+        self.last_inputs = u_next
+        self.interface.update_states(t_n, u_next)
+        self.out_next = self.interface.calc_output(t_n + self.dt, u_next)
+        return self.out_next
+
+    def ed_inputs(self, s: float) -> ServoOutputs:
+        """ServoDyn's outputs as ElastoDyn sees them at ``t_n + s DT`` within the current step."""
+        if self.out_n is None or self.out_next is None:
+            raise RuntimeError("LooseServoCoupling.ed_inputs() needs step() first")
+        return interpolate_outputs(self.out_n, self.out_next, float(np.clip(s, 0.0, 1.0)))
+
+    def record(self, y_next: ServoInputs) -> None:
+        """ElastoDyn's (and InflowWind's) outputs at ``t_n+1``: ServoDyn's input history; ends the step."""
+        if self.out_next is None:
+            raise RuntimeError("LooseServoCoupling.record() needs step() first")
+        self._y = [self._y[-1], y_next]
+        self.out_n, self.out_next = self.out_next, None
+        self.n += 1
+
+    def close(self) -> None:
+        """The DLL's final call and release (``SrvD_End``)."""
+        self.interface.close()
