@@ -33,6 +33,12 @@ the same fresh start, ``private_copy=True`` (the default) loads a private copy o
 inode, hence a new instance of the library's static data), after loading the original once so that
 the copy's dependencies (for ROSCO: the wheel's bundled ``libgfortran``, found through the original's
 ``$ORIGIN`` run path) are already in the process. The copy is deleted right after it is mapped.
+The dynamic loader matches dependencies by soname, so a library already loaded under the same name is
+reused (SciPy's wheel bundles the very same ``libgfortran-8f1e9814.so.5.0.0`` as ROSCO's).
+
+A Fortran DLL's console output (``PRINT *``) is buffered by libgfortran; when the library exports
+``_gfortran_flush_i4`` (a gfortran-built DLL does, through its dependency), unit 6 is flushed after each
+call so the messages appear when written rather than at process exit.
 """
 
 from __future__ import annotations
@@ -119,6 +125,13 @@ class BladedDLL:
         proc.restype = None
         proc.argtypes = [_FLOAT_P, ctypes.POINTER(ctypes.c_int), ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p]
         self._proc = proc
+        # a Fortran DLL's PRINT output sits in libgfortran's buffer until exit; flush unit 6 after each call
+        flush = getattr(self._lib, "_gfortran_flush_i4", None)
+        self._flush_stdout = None
+        if flush is not None:
+            flush.restype, flush.argtypes = None, [ctypes.POINTER(ctypes.c_int)]
+            self._stdout_unit = ctypes.c_int(6)
+            self._flush_stdout = (flush, ctypes.byref(self._stdout_unit))
         self.swap = np.zeros(swap_size, dtype=np.float32)
         self._fail = ctypes.c_int(0)
         self._msg = ctypes.create_string_buffer(ERR_MSG_LEN + 1)
@@ -165,6 +178,8 @@ class BladedDLL:
         self.swap[[48, 49, 50, 63]] = (len(self._msg), len(infile), len(root) + 1, len(self._outname))
         self._fail.value = 0
         self._proc(self._swap_ptr, ctypes.byref(self._fail), infile, self._outname, self._msg)
+        if self._flush_stdout is not None:
+            self._flush_stdout[0](self._flush_stdout[1])
         fail = self._fail.value
         if fail == 0:
             return ""
