@@ -72,6 +72,7 @@ def run_echo(settings: BladedSettings, n_steps: int) -> tuple[list[np.ndarray], 
     with BladedInterface(settings) as bi:
         cpl = LooseServoCoupling(bi)
         outs = [cpl.start(sample(0))]
+        cpl.record(sample(0))
         for k in range(n_steps):
             outs.append(cpl.step())
             cpl.record(sample(k + 1))

@@ -110,10 +110,12 @@ class LooseServoCoupling:
     Use::
 
         cpl = LooseServoCoupling(interface)
-        out0 = cpl.start(y0)                 # t = 0: the DLL's initialisation call
+        out_0 = cpl.start(y_init)            # t = 0: the DLL's initialisation call
+        ...                                  # structure at t = 0 with out_0's commands
+        cpl.record(y_0)                      # ElastoDyn's outputs at t = 0 (history [y_0, y_0])
         for n in range(n_steps):
             out_next = cpl.step()            # DLL call at t_n+1 with 2 y_n - y_n-1
-            ...  # integrate the structure over [t_n, t_n+1] with cpl.ed_inputs(s)
+            ...                              # integrate over [t_n, t_n+1] with cpl.ed_inputs(s)
             cpl.record(y_next)               # ElastoDyn's outputs at t_n+1
         cpl.close()                          # final call, avrSWAP(1) = -1
     """
@@ -126,32 +128,34 @@ class LooseServoCoupling:
         self.out_n: ServoOutputs | None = None
         self.out_next: ServoOutputs | None = None
         self.last_inputs: ServoInputs | None = None
+        self._awaiting_record = False
 
-    def start(self, y0: ServoInputs, y_init: ServoInputs | None = None) -> ServoOutputs:
-        """ServoDyn at t = 0: the DLL's first call with ``y_init`` (default ``y0``), then history ``[y0, y0]``.
+    def start(self, y_init: ServoInputs) -> ServoOutputs:
+        """ServoDyn at t = 0: the DLL's first call (``SrvD_CalcOutput(0)``) and the commands at t = 0.
 
-        ``y_init`` is ElastoDyn's output at t = 0 computed with its *initial* inputs (no aerodynamic loads),
-        which is what the first call sees in OpenFAST; it differs from ``y0`` only in load- and
-        acceleration-dependent records (14, 30-32, 53, 54, 69-84, 109-112), not in speeds, pitch, azimuth.
+        ``y_init`` is what that call sees in OpenFAST: ElastoDyn's outputs at t = 0 computed with its
+        *initial* inputs (no aerodynamic loads, zero generator torque, the initial ``BlPitch``). It differs
+        from the final ``y_0`` (give that to :meth:`record`) only in the load- and acceleration-dependent
+        records (14, 30-32, 53, 54, 69-84, 109-112), not in speeds, pitch, azimuth or wind.
         """
-        self.last_inputs = y_init or y0
-        self.out_n = self.interface.calc_output(0.0, self.last_inputs)
+        self.last_inputs = y_init
+        self.out_n = self.interface.calc_output(0.0, y_init)
         self.out_next = None
-        self._y = [y0, y0]
+        self._y = []
         self.n = 0
+        self._awaiting_record = True
         return self.out_n
 
     def step(self) -> ServoOutputs:
         """ServoDyn's update from ``t_n`` to ``t_n+1`` and its outputs at ``t_n+1`` (call before the structure step)."""
-        if self.out_n is None:
-            raise RuntimeError("LooseServoCoupling.start() must come first")
-        if self.out_next is not None:
-            raise RuntimeError("LooseServoCoupling.record() must follow each step()")
+        if self.out_n is None or self._awaiting_record:
+            raise RuntimeError("LooseServoCoupling: start() then record() must come before step()")
         t_n = self.n * self.dt
         u_next = extrapolate_inputs(self._y[-1], self._y[-2])
         self.last_inputs = u_next
         self.interface.update_states(t_n, u_next)
         self.out_next = self.interface.calc_output(t_n + self.dt, u_next)
+        self._awaiting_record = True
         return self.out_next
 
     def ed_inputs(self, s: float) -> ServoOutputs:
@@ -160,11 +164,16 @@ class LooseServoCoupling:
             raise RuntimeError("LooseServoCoupling.ed_inputs() needs step() first")
         return interpolate_outputs(self.out_n, self.out_next, float(np.clip(s, 0.0, 1.0)))
 
-    def record(self, y_next: ServoInputs) -> None:
-        """ElastoDyn's (and InflowWind's) outputs at ``t_n+1``: ServoDyn's input history; ends the step."""
-        if self.out_next is None:
-            raise RuntimeError("LooseServoCoupling.record() needs step() first")
-        self._y = [self._y[-1], y_next]
+    def record(self, y: ServoInputs) -> None:
+        """ElastoDyn's (and InflowWind's) outputs at the current time (t = 0 after :meth:`start`, ``t_n+1`` after
+        :meth:`step`): ServoDyn's input history (the "post" input solve)."""
+        if not self._awaiting_record:
+            raise RuntimeError("LooseServoCoupling.record() follows start() or step()")
+        self._awaiting_record = False
+        if not self._y:
+            self._y = [y, y]          # FAST_InitInputStateArrays: the older slot repeats t = 0
+            return
+        self._y = [self._y[-1], y]
         self.out_n, self.out_next = self.out_next, None
         self.n += 1
 

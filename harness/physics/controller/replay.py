@@ -4,7 +4,9 @@ The structure is not simulated: ServoDyn's inputs ``y_k`` at every glue step ``t
 from the recorded ElastoDyn/InflowWind channels (cubic-spline interpolated between output samples when
 ``DT`` is finer than the output interval), and :class:`~harness.physics.controller.coupling.LooseServoCoupling`
 calls the DLL exactly as OpenFAST's loose coupling does (first call at t = 0 with ``y_0``, then at
-``t_k+1`` with ``2 y_k - y_k-1``). Because the loop is open, the commands differ from the recorded ones
+``t_k+1`` with ``2 y_k - y_k-1``). The recorded ``y_0`` also stands for the first call's inputs (in
+OpenFAST computed without aerodynamic loads), which changes only load-dependent records that ROSCO's
+NREL-5MW configuration does not use. Because the loop is open, the commands differ from the recorded ones
 only through the inputs' precision (the ``.out`` prints 8 significant digits; the DLL sees single
 precision anyway) and the interpolation at the unrecorded steps.
 """
@@ -140,7 +142,8 @@ def replay(result: Result, interface: BladedInterface, tmax: float | None = None
 
     cpl = LooseServoCoupling(interface)
     outs = [cpl.start(y_at(0))]
-    seen = [cpl.last_inputs.hss_spd]
+    cpl.record(y_at(0))
+    seen = [y_at(0).hss_spd]
     try:
         for k in range(n_steps):
             outs.append(cpl.step())
