@@ -108,7 +108,7 @@ def test_records_filled_at_the_initialisation_call(echo_lib: Path, tmp_path: Pat
 
 def test_call_sequence_hold_extrapolation_and_final_call(echo_lib: Path, tmp_path: Path) -> None:
     """DLL_DT = 2 DT: calls at t = 0, 0.02, 0.04 with 2 y_n - y_n-1; demands held in between."""
-    s = echo_settings(echo_lib, tmp_path)
+    s = echo_settings(echo_lib, tmp_path, yaw_spr=1.0e6, yaw_damp=1.0e4, yaw_neut=0.01)
     rows, _, outs = run_echo(s, 4)
     times = [rec(r, 2) for r in rows]
     assert [rec(r, 1) for r in rows] == [0, 1, 1, -1]
@@ -130,7 +130,9 @@ def test_call_sequence_hold_extrapolation_and_final_call(echo_lib: Path, tmp_pat
     assert outs[3].gen_trq == pytest.approx(torque[1], rel=1e-7)
     assert outs[3].elec_pwr == pytest.approx(torque[1] * (2 * sample(2).hss_spd - sample(1).hss_spd) * 0.9, rel=1e-6)
     assert outs[0].bl_pitch_com[2] == pytest.approx(0.3, rel=1e-6)       # individual pitch, record 44
-    assert outs[3].yaw_mom is not None and outs[3].yaw_mom == 0.0         # YCMode = 0 with no yaw spring
+    # YCMode = 0: -YawSpr (Yaw - YawNeut) - YawDamp YawRate with ServoDyn's (extrapolated) yaw at t = 0.03
+    assert outs[3].yaw_mom == pytest.approx(-1.0e6 * (2 * 0.04 - 0.02 - 0.01), rel=1e-12)
+    assert outs[3].yaw_pos_com == 0.01 and outs[3].yaw_rate_com == 0.0
 
 
 def test_collective_pitch_and_ramp(echo_lib: Path, tmp_path: Path) -> None:

@@ -51,9 +51,11 @@ class BladedSettings:
     ServoDyn passes ``<OutFileRoot>.SrvD``; ROSCO strips the last extension and writes
     ``<OutFileRoot>.RO.dbg`` there, so point it into the results folder. ``bl_pitch_init`` is ElastoDyn's
     initial ``BlPitch`` (``InitInp%BlPitchInit``), ``pit_neut`` ServoDyn's ``PitNeut``. ``gen_eff`` is
-    ``GenEff``/100. ``air_dens``/``avg_wind_speed`` go to records 95/96. ``vscontrl``, ``pcmode``, ``ycmode``,
-    ``hssbrmode`` select which outputs come from the DLL (5) and which do not (0; ``VSContrl``/``YCMode``
-    values other than 0 and 5 are the caller's business, :class:`ServoOutputs` then leaves them None).
+    ``GenEff``/100. ``air_dens``/``avg_wind_speed`` go to records 95/96. ``yaw_spr``/``yaw_damp`` (N m/rad,
+    N m s/rad) and ``yaw_neut``: ServoDyn's yaw spring; without them :class:`ServoOutputs` has no yaw
+    moment. ``vscontrl``, ``pcmode``, ``ycmode``, ``hssbrmode`` select which outputs come from the DLL (5)
+    and which do not (0; ``VSContrl``/``YCMode`` values other than 0 and 5 are the caller's business,
+    :class:`ServoOutputs` then leaves them None).
     """
 
     library: Path
@@ -92,8 +94,8 @@ class BladedSettings:
     hss_br_dt: float = 0.6
     hss_br_tq_f: float = 0.0
     yaw_neut: float = 0.0
-    yaw_spr: float = 0.0
-    yaw_damp: float = 0.0
+    yaw_spr: float | None = None
+    yaw_damp: float | None = None
     air_dens: float = 1.225
     avg_wind_speed: float = 0.0
     private_copy: bool = True
@@ -133,7 +135,8 @@ class ServoOutputs:
 
     ``gen_trq`` (N m, HSS) and ``elec_pwr`` (W) are None unless ``VSContrl = 5``; ``yaw_mom`` (N m) is
     ``-YawSpr (Yaw - YawPosCom) - YawDamp (YawRate - YawRateCom)`` (or the DLL's yaw torque), None unless
-    ``YCMode`` is 0 or 5; ``hss_br_trq_c`` (N m, >= 0) is None unless ``HSSBrMode = 5``.
+    ``YCMode`` is 0 or 5 and the yaw spring is given; ``hss_br_trq_c`` (N m, >= 0) is None unless
+    ``HSSBrMode = 5``.
     """
 
     time: float
@@ -232,6 +235,8 @@ class BladedInterface:
             pos, rate = s.yaw_neut, 0.0
         else:
             return None, None, None
+        if s.yaw_spr is None or s.yaw_damp is None:
+            return None, pos, rate
         return -s.yaw_spr * (u.yaw - pos) - s.yaw_damp * (u.yaw_rate - rate), pos, rate
 
     # -- SrvD_UpdateStates -----------------------------------------------------------------------------------------
@@ -262,8 +267,12 @@ class BladedInterface:
             self.gen_online = True
 
     # -- BladedInterface_End ---------------------------------------------------------------------------------------
-    def close(self) -> None:
-        """The final DLL call (``avrSWAP(1) = -1``, nothing else refilled) if it was ever called, then free it."""
+    def close(self, raise_errors: bool = True) -> None:
+        """The final DLL call (``avrSWAP(1) = -1``, nothing else refilled) if it was ever called, then free it.
+
+        With ``raise_errors=False`` (leaving a ``with`` block on an exception) an abort of the final call is
+        logged instead of raised, so it does not hide the original error.
+        """
         if self.dll.closed:
             return
         try:
@@ -272,14 +281,18 @@ class BladedInterface:
                 self.state.sim_status = -1
                 self.dll.call(self.settings.in_file, self.settings.root_name)
                 self.state.sim_status = 0
+        except ControllerError as err:
+            if raise_errors:
+                raise
+            log.warning("final controller call failed: %s", err)
         finally:
             self.dll.close()
 
     def __enter__(self) -> BladedInterface:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        self.close(raise_errors=exc_type is None)
 
 
 def _validate(s: BladedSettings) -> None:
