@@ -17,11 +17,14 @@ STAMP := $(VENV)/.kanewt-installed
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml Makefile
 	@test -n "$(PYTHON)" || { echo "make: kanewt needs Python >= 3.11 (no python3.11 or python3 >= 3.11 found)" >&2; exit 1; }
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --upgrade pip
 	$(BIN)/python -m pip install -e '.[test]'
+	# ROSCO's compiled controller only: the wheel ships rosco/lib/libdiscon.so (with its own Fortran runtime);
+	# its Python toolbox's dependencies (wisdem, openmdao, ...) are not needed, hence --no-deps.
+	$(BIN)/python -m pip install --no-deps rosco==2.10.6
 	touch $(STAMP)
 
 # The demo: the embedded NREL 5MW turbine's ElastoDyn summary, then the paper's rated-wind comparison
