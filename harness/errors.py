@@ -48,6 +48,10 @@ class DeckError(KanewtError):
         super().__init__(msg)
 
 
+class MissingDeckFile(DeckError):
+    """A file an OpenFAST deck names does not exist (the deck is incomplete)."""
+
+
 class CaseError(KanewtError):
     """A load case is ill-formed or inconsistent with the model."""
 

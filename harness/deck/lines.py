@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.errors import DeckError
+from harness.errors import DeckError, MissingDeckFile
 
 _TOKEN = re.compile(r'"[^"]*"|\'[^\']*\'|[^\s,]+')
 _TRUE = {"true", "t", ".true."}
@@ -57,7 +57,7 @@ class DeckFile:
     def __init__(self, path: Path, header_lines: int = 2, what: str = "input file") -> None:
         self.path = Path(path)
         if not self.path.is_file():
-            raise DeckError(str(self.path), None, f"an existing {what}", "no such file")
+            raise MissingDeckFile(str(self.path), None, f"an existing {what}", "no such file")
         try:
             self.lines = self.path.read_text(encoding="utf-8", errors="replace").splitlines()
         except OSError as exc:

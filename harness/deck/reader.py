@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from harness.deck.lines import DeckFile, to_float, to_float_or_default, to_int, tokens, unquote
-from harness.errors import DeckError
+from harness.errors import DeckError, MissingDeckFile
 from harness.spec import model as m
 
 ED_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "PitchDOF", "TeetDOF", "DrTrDOF", "GenDOF", "YawDOF",
@@ -65,8 +65,8 @@ def _resolve(base: DeckFile, name: str, what: str, var: str, line: int | None = 
     if not path.is_absolute():
         path = base.path.parent / path
     if not path.is_file():
-        raise DeckError(base.name, base.line(var) if line is None else line,
-                        f"{what} named by '{var}' to exist", f"no file {path}")
+        raise MissingDeckFile(base.name, base.line(var) if line is None else line,
+                              f"{what} named by '{var}' to exist", f"no file {path}")
     return path
 
 
