@@ -19,13 +19,14 @@ import numpy as np
 import pytest
 
 from backends.kane_native.fast import FastKane
-from backends.kane_native.model import DOF_NAMES, I_DRTR, I_GEAZ, NDOF, KaneModel, Loads
+from backends.kane_native.model import KaneModel, Loads
 from backends.kane_native.outputs import structural_outputs
 from backends.kane_native.simulate import build
 from harness.physics.integrate import ABM4
 from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.spec.dofs import DOF_NAMES, I_DRTR, I_GEAZ, NDOF
 
 
 @pytest.fixture(scope="module")

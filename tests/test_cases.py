@@ -13,13 +13,13 @@ import pytest
 from harness.deck.reader import read_deck
 from harness.errors import CaseError
 from harness.spec.cases import (
-    DOF_FLAGS,
     builtin_case_names,
     case_from_deck,
     case_from_dict,
     get_case,
     read_case,
 )
+from harness.spec.dofs import DOF_FLAGS
 
 # The defaults documented in harness/spec/cases.py (and README), written out independently of the code.
 DOCUMENTED_DEFAULTS: dict[str, Any] = {

@@ -16,10 +16,11 @@ import numpy as np
 import pytest
 
 from backends.kane_native.fast import KIN_FIELDS, LOADS_FIELDS, FastKane
-from backends.kane_native.model import DOF_NAMES, NB, NDOF, KaneModel, Kinematics, Loads
+from backends.kane_native.model import KaneModel, Kinematics, Loads
 from harness.errors import SimulationError
 from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
+from harness.spec.dofs import DOF_NAMES, NB, NDOF
 
 RTOL = 1e-12
 N_STATES = 100

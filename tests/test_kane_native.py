@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from backends.kane_native.linearize import modes
-from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
+from backends.kane_native.model import KaneModel
 from backends.kane_native.run import modes_for_case
 from backends.kane_native.simulate import build, simulate, simulate_adaptive
 from harness.errors import SimulationError
@@ -20,6 +20,7 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.spec.dofs import DOF_NAMES, NDOF
 from harness.verify.metrics import dominant_frequency, nrmse
 
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")

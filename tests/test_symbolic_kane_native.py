@@ -19,12 +19,13 @@ import numpy as np
 import pytest
 
 from backends.lagrange_symbolic.compare import random_states, relative_errors
-from backends.lagrange_symbolic.dofsets import DOF_NAMES, DOF_SETS
+from backends.lagrange_symbolic.dofsets import DOF_SETS
 from backends.lagrange_symbolic.numeric import SymbolicModel
 from backends.lagrange_symbolic.simulate import initial_state, integrate, outputs
 from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.spec.dofs import DOF_NAMES
 from harness.verify.metrics import nrmse
 
 kn = pytest.importorskip("backends.kane_native.model", reason="backends.kane_native is not importable yet")

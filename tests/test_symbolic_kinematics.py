@@ -8,11 +8,12 @@ import symengine as se
 
 from backends.lagrange_symbolic.constants import BLADE_CANON, constant_values, gram_name
 from backends.lagrange_symbolic.derive import build_description
-from backends.lagrange_symbolic.dofsets import DOF_NAMES, DOF_SETS
+from backends.lagrange_symbolic.dofsets import DOF_SETS
 from backends.lagrange_symbolic.kinematics import smll_rot_trans
 from backends.lagrange_symbolic.symlib import SymLib, dot
 from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
+from harness.spec.dofs import DOF_NAMES
 
 
 @pytest.fixture(scope="module")

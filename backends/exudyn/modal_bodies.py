@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.physics.structure import BladeParameters, TowerParameters
+from harness.spec.dofs import TOWER_DOFS
 
 #: Half-width (m) of the tower-top interface-node cross (any non-zero value gives the same rigid frame).
 TOWER_TOP_ARM = 1.0
@@ -69,7 +70,6 @@ class ModalBodyData:
 
 
 BLADE_MODES = ("F1", "F2", "E1")
-TOWER_MODES = ("FA1", "FA2", "SS1", "SS2")
 
 
 def blade_body(bp: BladeParameters) -> ModalBodyData:
@@ -124,4 +124,4 @@ def tower_body(tp: TowerParameters, k_geometric: np.ndarray | None = None) -> Mo
     damp[2:, 2:] = tp.c_ss
     mass = np.concatenate([tp.elem_mass, np.zeros(4)])
     return ModalBodyData(nodes=nodes, node_mass=mass, modes=modes, stiffness=stiff, damping=damp,
-                         mode_names=TOWER_MODES, interface_nodes=tuple(range(n, n + 4)))
+                         mode_names=TOWER_DOFS, interface_nodes=tuple(range(n, n + 4)))

@@ -22,9 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from backends.exudyn.modal_bodies import BLADE_MODES, TOWER_MODES
+from backends.exudyn.modal_bodies import BLADE_MODES
 from harness.physics.modal.modes import Mode, modes_from_eigen
 from harness.spec.cases import Case
+from harness.spec.dofs import TOWER_DOFS
 from harness.spec.model import TurbineSpec
 
 ED_BLADE = {"F1": "F1", "F2": "F2", "E1": "E1"}
@@ -54,8 +55,8 @@ def _dof_map(model: Any) -> tuple[list[str], np.ndarray]:
     tower_ltg = sd.GetNodeLTGODE2(model.tower.node_modal) if hasattr(sd, "GetNodeLTGODE2") else None
     if tower_ltg is None:
         raise RuntimeError("exudyn: SystemData.GetNodeLTGODE2 is missing")
-    for i, nm in enumerate(TOWER_MODES):
-        names.append("T" + nm)
+    for i, nm in enumerate(TOWER_DOFS):
+        names.append(nm)
         rows.append(unit(tower_ltg[i]))
     # yaw and drivetrain twist: measured by the spring-dampers; finite differences of their outputs
     x0 = np.array(sd.GetODE2Coordinates(exu.ConfigurationType.Current))

@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 
 from backends.exudyn import frames
-from backends.exudyn.modal_bodies import TOWER_MODES
 from backends.exudyn.turbine import TurbineModel
+from harness.spec.dofs import TOWER_DOFS
 
 TORQUE_SIGN = np.array([1.0, -1.0, -1.0])
 
@@ -103,9 +103,9 @@ def structure_channels(model: TurbineModel, sens: StructureSensors, rows: np.nda
         un[name] = unit
 
     q, qd = get("tower_q"), get("tower_qd")
-    for i, name in enumerate(TOWER_MODES):
-        put(f"Q_T{name}", q[:, i], "(m)")
-        put(f"QD_T{name}", qd[:, i], "(m/s)")
+    for i, name in enumerate(TOWER_DOFS):
+        put(f"Q_{name}", q[:, i], "(m)")
+        put(f"QD_{name}", qd[:, i], "(m/s)")
     put("TTDspFA", q[:, 0] + q[:, 1], "(m)")
     put("TTDspSS", -(q[:, 2] + q[:, 3]), "(m)")
     yaw, yaw_d = get("yaw")[:, 0], get("yaw_d")[:, 0]

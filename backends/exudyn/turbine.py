@@ -46,6 +46,7 @@ from backends.exudyn.modal_bodies import ModalBodyData, tower_body
 from backends.exudyn.stiffening import tower_gravity_stiffness
 from harness.physics.structure import TurbineParameters
 from harness.spec.cases import Case
+from harness.spec.dofs import FLAG_OF_DOF, TOWER_DOFS
 
 
 @dataclass
@@ -282,8 +283,8 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
     m_top = mbs.AddMarker(eii.MarkerSuperElementRigid(
         bodyNumber=tower.obj, meshNodeNumbers=list(tdata.interface_nodes),
         weightingFactors=[1.0 / n_if] * n_if, rotationsExponentialMap=2))
-    for i, flag in enumerate(("TwFADOF1", "TwFADOF2", "TwSSDOF1", "TwSSDOF2")):
-        if not dofs[flag]:
+    for i, name in enumerate(TOWER_DOFS):
+        if not dofs[FLAG_OF_DOF[name]]:
             _lock_coordinate(mbs, m_ground_coord, tower.node_modal, i, float(init.q_tower[i]))
 
     # ---- nacelle on the yaw bearing. The bearing is a massless rigid body clamped to the tower-top frame b,

@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 
 from backends.kane_native.frames import cross, from_iec, smll_rot_trans_many, to_iec
-from backends.kane_native.model import I_BLADE0, I_GEAZ, NB, NDOF, KaneModel, Kinematics, Loads
+from backends.kane_native.model import KaneModel, Kinematics, Loads
 from backends.kane_native.simulate import build, simulate
 from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
 from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
@@ -36,6 +36,7 @@ from harness.physics.controller.simple_vs import SimpleVSController
 from harness.physics.mapping import LineToPointMap
 from harness.results import Result
 from harness.spec.cases import Case
+from harness.spec.dofs import I_BLADE0, I_GEAZ, NB, NDOF
 from harness.spec.model import TurbineSpec
 
 AERO_UNITS = {**ROTOR_UNITS, "GenTq": "(kN-m)", "GenPwr": "(kW)"}

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
+from backends.kane_native.model import KaneModel
 from harness.physics.modal.modes import Mode, modes_from_eigen
+from harness.spec.dofs import DOF_NAMES, NDOF
 
 __all__ = ["Mode", "modes", "state_matrix"]
 

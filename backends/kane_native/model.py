@@ -23,7 +23,8 @@ to ElastoDyn's FillAugMat).
 
 Vectors are in ElastoDyn's internal inertial basis ``(x, z, -y)`` (see :mod:`.frames`).
 
-DOF order (kanewt): TFA1 TFA2 TSS1 TSS2 Yaw GeAz DrTr B1F1 B1E1 B1F2 B2F1 B2E1 B2F2 B3F1 B3E1 B3F2.
+DOF order (kanewt, :mod:`harness.spec.dofs`): TFA1 TFA2 TSS1 TSS2 Yaw GeAz DrTr B1F1 B1E1 B1F2 B2F1 B2E1 B2F2
+B3F1 B3E1 B3F2.
 """
 
 from __future__ import annotations
@@ -34,30 +35,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from backends.kane_native.frames import cross, smll_rot_trans
-from harness.errors import SpecError
 from harness.physics.structure import TurbineParameters
+from harness.spec.dofs import (
+    DOF_NAMES,
+    I_BLADE0,
+    I_DRTR,
+    I_GEAZ,
+    I_TFA1,
+    I_TFA2,
+    I_TSS1,
+    I_TSS2,
+    I_YAW,
+    NB,
+    NDOF,
+    in_kanewt_order,
+)
 
-DOF_NAMES: tuple[str, ...] = ("TFA1", "TFA2", "TSS1", "TSS2", "Yaw", "GeAz", "DrTr", "B1F1", "B1E1", "B1F2",
-                              "B2F1", "B2E1", "B2F2", "B3F1", "B3E1", "B3F2")
-NDOF = 16
-I_TFA1, I_TFA2, I_TSS1, I_TSS2, I_YAW, I_GEAZ, I_DRTR = range(7)
-I_BLADE0 = 7  # blade k, mode m (0=F1, 1=E1, 2=F2): 7 + 3k + m
-NB = 3
-FLAG_OF_DOF: dict[str, str] = {
-    "TFA1": "TwFADOF1", "TFA2": "TwFADOF2", "TSS1": "TwSSDOF1", "TSS2": "TwSSDOF2", "Yaw": "YawDOF",
-    "GeAz": "GenDOF", "DrTr": "DrTrDOF",
-    **{f"B{k}{m}": flag for k in (1, 2, 3) for m, flag in (("F1", "FlapDOF1"), ("E1", "EdgeDOF"),
-                                                           ("F2", "FlapDOF2"))},
-}
-# parameters.py orders the blade modes (F1, F2, E1); kanewt's q orders them (F1, E1, F2).
-_PARAM_MODE = np.array([0, 2, 1])
 _E = np.eye(3)
 A1, A2, A3 = _E[0], _E[1], _E[2]
-
-
-def dofs_from_flags(flags: dict[str, bool]) -> list[str]:
-    """Active DOF names from ElastoDyn DOF flags (FlapDOF1, EdgeDOF, ...)."""
-    return [d for d in DOF_NAMES if flags.get(FLAG_OF_DOF[d], True)]
 
 
 @dataclass
@@ -144,29 +139,25 @@ class KaneModel:
 
     def __init__(self, params: TurbineParameters, dofs: Sequence[str] = DOF_NAMES,
                  gravity: float | None = None, pitch: float = 0.0, axial_shortening: bool = True) -> None:
-        unknown = [d for d in dofs if d not in DOF_NAMES]
-        if unknown:
-            raise SpecError(f"unknown DOF name(s) {unknown}; known: {', '.join(DOF_NAMES)}")
         self.params = params
-        self.dofs = [d for d in DOF_NAMES if d in set(dofs)]
+        self.dofs = list(in_kanewt_order(dofs))
         self.active = np.array([DOF_NAMES.index(d) for d in self.dofs], dtype=int)
         self.gravity = params.gravity if gravity is None else float(gravity)
         self.pitch = float(pitch)
         spec = params.spec
         bp, tp = params.blade, params.tower
-        # ---- blade constants in kanewt mode order (F1, E1, F2)
-        pm = _PARAM_MODE
+        # ---- blade constants (mode order F1, E1, F2 of harness.spec.dofs.BLADE_MODES)
         self.n_bn = bp.r_nodes.size
         self.r_nodes = bp.r_nodes
         self.dr = bp.dr
         self.m_bn = bp.elem_mass
-        self.phi = bp.phi[pm]
-        self.psi = bp.psi[pm]
-        self.dphi = bp.dphi[pm]
-        self.dpsi = bp.dpsi[pm]
-        self.axred = bp.axred[np.ix_(pm, pm)]
-        self.phi_tip, self.psi_tip = bp.phi_tip[pm], bp.psi_tip[pm]
-        self.axred_tip = bp.axred_tip[np.ix_(pm, pm)]
+        self.phi = bp.phi
+        self.psi = bp.psi
+        self.dphi = bp.dphi
+        self.dpsi = bp.dpsi
+        self.axred = bp.axred
+        self.phi_tip, self.psi_tip = bp.phi_tip, bp.psi_tip
+        self.axred_tip = bp.axred_tip
         self.flex_l = bp.flex_length
         self.tip_mass = np.asarray(spec.masses.TipMass, dtype=float)
         # ---- tower constants
@@ -199,10 +190,9 @@ class KaneModel:
         k[0:2, 0:2], c[0:2, 0:2] = tp.k_fa, tp.c_fa
         k[2:4, 2:4], c[2:4, 2:4] = tp.k_ss, tp.c_ss
         k[I_DRTR, I_DRTR], c[I_DRTR, I_DRTR] = spec.drivetrain.DTTorSpr, spec.drivetrain.DTTorDmp
-        kb, cb = bp.k_modal[np.ix_(pm, pm)], bp.c_modal[np.ix_(pm, pm)]
         for kk in range(NB):
             s = slice(I_BLADE0 + 3 * kk, I_BLADE0 + 3 * kk + 3)
-            k[s, s], c[s, s] = kb, cb
+            k[s, s], c[s, s] = bp.k_modal, bp.c_modal
         self.K, self.C = k, c
         self.yaw_spr, self.yaw_damp = spec.yaw.YawSpr, spec.yaw.YawDamp
         self.yaw_neut = np.deg2rad(spec.yaw.YawNeut)

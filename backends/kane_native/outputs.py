@@ -10,19 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from backends.kane_native.frames import cross
-from backends.kane_native.model import (
-    A1,
-    A2,
-    A3,
-    DOF_NAMES,
-    I_DRTR,
-    I_GEAZ,
-    I_YAW,
-    NB,
-    KaneModel,
-    Kinematics,
-    Loads,
-)
+from backends.kane_native.model import A1, A2, A3, KaneModel, Kinematics, Loads
+from harness.spec.dofs import ANGULAR_DOFS, DOF_NAMES, I_DRTR, I_GEAZ, I_YAW, NB
 
 RPM = 30.0 / np.pi
 
@@ -38,10 +27,9 @@ STRUCTURAL_UNITS: dict[str, str] = {
     "YawBrMzp": "(kN-m)", "TwrBsFxt": "(kN)", "TwrBsFyt": "(kN)", "TwrBsMxt": "(kN-m)", "TwrBsMyt": "(kN-m)",
     "TwrBsMzt": "(kN-m)",
 }
-_ANGULAR = {"Yaw", "GeAz", "DrTr"}
 for _d in DOF_NAMES:
-    STRUCTURAL_UNITS[f"Q_{_d}"] = "(rad)" if _d in _ANGULAR else "(m)"
-    STRUCTURAL_UNITS[f"QD_{_d}"] = "(rad/s)" if _d in _ANGULAR else "(m/s)"
+    STRUCTURAL_UNITS[f"Q_{_d}"] = "(rad)" if _d in ANGULAR_DOFS else "(m)"
+    STRUCTURAL_UNITS[f"QD_{_d}"] = "(rad/s)" if _d in ANGULAR_DOFS else "(m/s)"
 
 
 def _rigid_torque(inertia: float, axis: np.ndarray, alpha: np.ndarray, omega: np.ndarray) -> np.ndarray:

@@ -14,7 +14,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from backends.kane_native.fast import FastKane
-from backends.kane_native.model import (
+from backends.kane_native.model import KaneModel, Kinematics, Loads
+from backends.kane_native.outputs import STRUCTURAL_UNITS, structural_outputs
+from harness.errors import CaseError, SimulationError
+from harness.physics.integrate import ABM4, integrate_adaptive
+from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
+from harness.results import Result
+from harness.spec.cases import Case
+from harness.spec.dofs import (
+    DOF_NAMES,
     I_BLADE0,
     I_DRTR,
     I_GEAZ,
@@ -25,17 +33,8 @@ from backends.kane_native.model import (
     I_YAW,
     NB,
     NDOF,
-    KaneModel,
-    Kinematics,
-    Loads,
     dofs_from_flags,
 )
-from backends.kane_native.outputs import STRUCTURAL_UNITS, structural_outputs
-from harness.errors import CaseError, SimulationError
-from harness.physics.integrate import ABM4, integrate_adaptive
-from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
-from harness.results import Result
-from harness.spec.cases import Case
 
 LoadFn = Callable[[float, np.ndarray, np.ndarray, Kinematics], Loads]
 
@@ -88,8 +87,6 @@ def make_rhs(fast: FastKane, loads_fn: LoadFn | None) -> Callable[[float, np.nda
 def _check(x: np.ndarray, n: int, t: float, model: KaneModel) -> None:
     if not np.all(np.isfinite(x)):
         bad = int(np.flatnonzero(~np.isfinite(x))[0])
-        from backends.kane_native.model import DOF_NAMES
-
         name = ("Q_" if bad < NDOF else "QD_") + DOF_NAMES[bad % NDOF]
         raise SimulationError(
             f"kane_native: the state became non-finite ({name}) at step {n}, t = {t:.4f} s; the model is "

@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 import symengine as se
 
-from backends.lagrange_symbolic.dofsets import DOF_NAMES
+from harness.spec.dofs import DOF_NAMES
 
 
 def count_ops(exprs: Sequence[Any]) -> int:

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from backends.lagrange_symbolic.dofsets import DOF_NAMES
+from harness.spec.dofs import DOF_NAMES
 
 #: Typical magnitudes for random states: (q scale, u scale) per DOF kind (m, rad; m/s, rad/s).
 _SCALES = {"TFA1": (0.4, 0.3), "TFA2": (0.01, 0.05), "TSS1": (0.3, 0.3), "TSS2": (0.01, 0.05),

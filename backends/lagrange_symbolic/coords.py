@@ -15,7 +15,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from backends.lagrange_symbolic.dofsets import DOF_NAMES, PRESCRIBED_WHEN_INACTIVE, RATE_WHEN_INACTIVE
+from backends.lagrange_symbolic.dofsets import PRESCRIBED_WHEN_INACTIVE, RATE_WHEN_INACTIVE
+from harness.spec.dofs import DOF_NAMES
 
 
 def plain_coords(lib: Any, dofs: Sequence[str]) -> dict[str, tuple[Any, Any]]:

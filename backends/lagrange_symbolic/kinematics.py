@@ -54,8 +54,9 @@ from backends.lagrange_symbolic.constants import (
     gram_name,
     tower_features,
 )
-from backends.lagrange_symbolic.dofsets import DOF_NAMES, blade_modes
+from backends.lagrange_symbolic.dofsets import blade_modes
 from backends.lagrange_symbolic.symlib import SymLib, Vec, add, cross, dot, matvec, scale
+from harness.spec.dofs import DOF_NAMES
 
 Expr = Any
 

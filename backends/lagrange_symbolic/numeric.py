@@ -20,9 +20,10 @@ import casadi as ca
 import numpy as np
 
 from backends.lagrange_symbolic.constants import constant_values
-from backends.lagrange_symbolic.dofsets import DOF_NAMES, ordered
+from backends.lagrange_symbolic.dofsets import ordered
 from harness.atomicio import atomic_write
 from harness.physics.structure import TurbineParameters
+from harness.spec.dofs import DOF_NAMES
 
 _SOURCES = ("kinematics.py", "constants.py", "coords.py", "energy.py", "symlib.py", "derive.py",
             "derive_symengine.py", "derive_sympy.py", "codegen.py")

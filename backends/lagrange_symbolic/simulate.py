@@ -24,12 +24,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from backends.lagrange_symbolic.dofsets import ANGULAR_DOFS, DOF_NAMES, dofs_from_flags
 from backends.lagrange_symbolic.numeric import SymbolicModel
 from harness.errors import CaseError
 from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
 from harness.results import Result
 from harness.spec.cases import Case
+from harness.spec.dofs import ANGULAR_DOFS, DOF_NAMES, dofs_from_flags
 
 RPM = 30.0 / np.pi
 I_GEAZ, I_DRTR, I_YAW = DOF_NAMES.index("GeAz"), DOF_NAMES.index("DrTr"), DOF_NAMES.index("Yaw")

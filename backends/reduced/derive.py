@@ -57,9 +57,11 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.physics import mechanics as me
 
-NB = 3
-DOF_NAMES: tuple[str, ...] = ("TFA1", "TSS1", "B1F1", "B2F1", "B3F1")
-NDOF = 5
+from harness.spec.dofs import NB
+
+#: The reduced model's DOFs (names of :mod:`harness.spec.dofs`), in the order of its q vector.
+DOF_NAMES: tuple[str, ...] = ("TFA1", "TSS1", *(f"B{k}F1" for k in range(1, NB + 1)))
+NDOF = len(DOF_NAMES)
 #: degrees (i, j) of the blade shape integrals B_ij = sum m r^i f^j that the equations can contain
 BLADE_DEGREES = tuple((i, j) for i in range(3) for j in range(3))
 #: degrees (i, j) of the tower integrals T_ij = sum m phi_FA^i phi_SS^j

@@ -35,16 +35,9 @@ from backends.reduced.derive import (
 from harness.errors import CaseError
 from harness.physics.structure import TurbineParameters
 from harness.spec.cases import Case
+from harness.spec.dofs import FLAG_OF_DOF
 
 I_TFA1, I_TSS1, I_B1F1 = 0, 1, 2
-#: case DOF flag that switches each reduced DOF
-FLAG_OF_DOF = {
-    "TFA1": "TwFADOF1",
-    "TSS1": "TwSSDOF1",
-    "B1F1": "FlapDOF1",
-    "B2F1": "FlapDOF1",
-    "B3F1": "FlapDOF1",
-}
 
 
 def parameter_vector(params: TurbineParameters, omega: float, psi0: float, gravity: float) -> np.ndarray:
@@ -87,7 +80,7 @@ def parameter_vector(params: TurbineParameters, omega: float, psi0: float, gravi
 @dataclass
 class ReducedModel:
     """The 5-DOF model for one spec and case. ``active`` indexes the DOFs switched on by the case flags
-    (TwFADOF1, TwSSDOF1, FlapDOF1); disabled DOFs keep zero rate."""
+    (TwFADOF1, TwSSDOF1, FlapDOF1, :data:`harness.spec.dofs.FLAG_OF_DOF`); disabled DOFs keep zero rate."""
 
     params: TurbineParameters
     p: np.ndarray

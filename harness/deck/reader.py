@@ -24,12 +24,11 @@ import numpy as np
 from harness.deck.lines import DeckFile, to_float, to_float_or_default, to_int, tokens, unquote
 from harness.errors import DeckError
 from harness.spec import model as m
+from harness.spec.dofs import DOF_FLAGS
 
 ED_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "PitchDOF", "TeetDOF", "DrTrDOF", "GenDOF", "YawDOF",
                 "TwFADOF1", "TwFADOF2", "TwSSDOF1", "TwSSDOF2", "PtfmSgDOF", "PtfmSwDOF", "PtfmHvDOF",
                 "PtfmRDOF", "PtfmPDOF", "PtfmYDOF")
-KANEWT_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "DrTrDOF", "GenDOF", "YawDOF", "TwFADOF1", "TwFADOF2",
-                    "TwSSDOF1", "TwSSDOF2")
 
 
 @dataclass
@@ -143,7 +142,7 @@ def read_deck(fst_path: str | Path) -> Deck:
         airfoils=airfoils,
         aero=aero_opts,
     )
-    dofs = {k: ed["dofs"][k] for k in KANEWT_DOF_FLAGS}
+    dofs = {k: ed["dofs"][k] for k in DOF_FLAGS}
     case = DeckCase(
         title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=aero_enabled,
         vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=dt_out,
@@ -164,7 +163,7 @@ def _read_elastodyn(path: Path) -> dict[str, Any]:
     ed["DT"] = d.real_or_default("DT")
     ed["dofs"] = {n: d.logical(n) for n in ED_DOF_FLAGS}
     for n in ED_DOF_FLAGS:
-        if n not in KANEWT_DOF_FLAGS and ed["dofs"][n]:
+        if n not in DOF_FLAGS and ed["dofs"][n]:
             raise d.error(d.line(n), f"{n} = False (not part of the 16-DOF model)", "True")
     ini: dict[str, float] = {}
     ini["OoPDefl"] = d.real("OoPDefl")

@@ -35,9 +35,8 @@ from typing import Any
 
 from harness.errors import CaseError
 from harness.paths import REFERENCE_DIR
+from harness.spec.dofs import DOF_FLAGS
 
-DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "DrTrDOF", "GenDOF", "YawDOF", "TwFADOF1", "TwFADOF2",
-             "TwSSDOF1", "TwSSDOF2")
 CASES_DIR = REFERENCE_DIR / "cases"
 
 
