@@ -128,8 +128,8 @@ def test_modes_match_openfast_spectral_peaks() -> None:
     ("TSS1", ("tower", "TwrSSDmp", 0), ("tower", "freq_ss", 0)),
     ("TSS2", ("tower", "TwrSSDmp", 1), ("tower", "freq_ss", 1)),
     ("B1F1", ("blade", "BldFlDmp", 0), ("blade", "freq", 0)),
-    ("B1F2", ("blade", "BldFlDmp", 1), ("blade", "freq", 1)),
-    ("B1E1", ("blade", "BldEdDmp", 0), ("blade", "freq", 2)),
+    ("B1F2", ("blade", "BldFlDmp", 1), ("blade", "freq", 2)),
+    ("B1E1", ("blade", "BldEdDmp", 0), ("blade", "freq", 1)),
 ])
 def test_isolated_mode_damping_reproduces_spec(dof: str, ratio, freq) -> None:
     """ElastoDyn defines C = 2 zeta K / w_1 with w_1 the uncoupled frequency without tip/top mass, so an

@@ -39,6 +39,7 @@ from backends.exudyn import frames
 from backends.exudyn.modal_blades import BladeKinematics, hub_motion
 from backends.exudyn.turbine import TurbineModel, clamp
 from harness.physics.structure import interp_stations
+from harness.spec.dofs import BLADE_MODE_FLAGS, MODE_E1, MODE_F1
 
 #: beam axes (x_b, y_b, z_b) = (j3, j1, j2) in pitched-frame components (columns), before the twist
 BEAM_AXES = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
@@ -85,8 +86,8 @@ def beam_sections(params: Any, n_el: int) -> BeamSectionData:
     r_nodes = np.arange(n_el + 1) * length
     tw_nodes = np.deg2rad(interp_stations(r_nodes / bp.flex_length, b.BlFract, b.StrcTwst))
     axes = np.array([frames.rot_z(-t) @ BEAM_AXES for t in tw_nodes])
-    beta_f = 2.0 * 0.01 * b.BldFlDmp[0] / (2.0 * np.pi * bp.freq[0])
-    beta_e = 2.0 * 0.01 * b.BldEdDmp[0] / (2.0 * np.pi * bp.freq[2])
+    beta_f = 2.0 * 0.01 * b.BldFlDmp[0] / (2.0 * np.pi * bp.freq[MODE_F1])
+    beta_e = 2.0 * 0.01 * b.BldEdDmp[0] / (2.0 * np.pi * bp.freq[MODE_E1])
     rg2 = RADIUS_OF_GYRATION**2
     stiff = np.zeros((n_el, 6, 6))
     damp = np.zeros((n_el, 6, 6))
@@ -232,7 +233,7 @@ class BeamBlades:
 
         from harness.errors import CaseError
 
-        off = [f for f in ("FlapDOF1", "FlapDOF2", "EdgeDOF") if not model.case.dofs[f]]
+        off = [f for f in BLADE_MODE_FLAGS if not model.case.dofs[f]]
         if off:
             raise CaseError(f"exudyn: case {model.case.name} switches off {', '.join(off)}; beam blades have "
                             "no modal DOFs to switch off (use --option blades=modal)")

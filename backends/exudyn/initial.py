@@ -24,7 +24,7 @@ class InitialState:
     """ElastoDyn's generalized coordinates at t = 0 (SI, rad)."""
 
     q_tower: np.ndarray      # (FA1, FA2, SS1, SS2), m
-    q_blade: np.ndarray      # (F1, F2, E1), m, the same for the three blades
+    q_blade: np.ndarray      # (F1, E1, F2), m, the same for the three blades
     yaw: float               # rad
     psi: float               # internal rotor azimuth q_GeAz + q_DrTr, rad
     rotor_speed: float       # rad/s
@@ -47,5 +47,5 @@ def initial_state(params: TurbineParameters, case: Case) -> InitialState:
     qf, qe = initial_blade_modes(params.blade, ini.OoPDefl, ini.IPDefl, pitch, dofs["FlapDOF1"],
                                  dofs["EdgeDOF"])
     psi = float(np.deg2rad(ini.Azimuth)) - params.azim_b1_up - 0.5 * np.pi
-    return InitialState(q_tower=q_tower, q_blade=np.array([qf, 0.0, qe]), yaw=float(np.deg2rad(ini.NacYaw)),
+    return InitialState(q_tower=q_tower, q_blade=np.array([qf, qe, 0.0]), yaw=float(np.deg2rad(ini.NacYaw)),
                         psi=psi, rotor_speed=ini.RotSpeed * np.pi / 30.0, pitch=pitch)

@@ -2,7 +2,8 @@
 
 Each blade is an ``ObjectFFRFreducedOrder`` (:mod:`backends.exudyn.modal_bodies`) whose floating frame is
 the clamped root in the pitched blade frame b = (j1, j2, j3); its modal coordinates are ElastoDyn's
-(q_F1, q_F2, q_E1). An ``ObjectGenericODE2`` on the same modal coordinates carries, per step,
+(q_F1, q_E1, q_F2), in kanewt's mode order (:data:`harness.spec.dofs.BLADE_MODES`). An
+``ObjectGenericODE2`` on the same modal coordinates carries, per step,
 
 * the geometric stiffness ``K_G = omega_perp^2 K_omega + (e_z . j3) K_grav`` from the blade frame's current
   angular velocity and direction (:mod:`backends.exudyn.stiffening`), and
@@ -21,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from backends.exudyn import frames
-from backends.exudyn.modal_bodies import BLADE_MODES, blade_body
+from backends.exudyn.modal_bodies import blade_body
 from backends.exudyn.stiffening import blade_state_factors, blade_stiffening
 from backends.exudyn.turbine import (
     FlexibleBody,
@@ -32,10 +33,7 @@ from backends.exudyn.turbine import (
     hub_root_marker,
     update_gravity_torque,
 )
-
-MODE_DOFS = ("FlapDOF1", "FlapDOF2", "EdgeDOF")
-#: ElastoDyn output names of the blade modes (Q_B1F1, Q_B1F2, Q_B1E1).
-MODE_CHANNEL = {"F1": "F1", "F2": "F2", "E1": "E1"}
+from harness.spec.dofs import BLADE_MODE_FLAGS, BLADE_MODES
 
 
 def hub_motion(mbs: Any, hub: int, ov: Any, cur: Any) -> tuple[np.ndarray, np.ndarray, float]:
@@ -117,7 +115,7 @@ class ModalBlades:
             extra.append(mbs.AddObject(eii.ObjectGenericODE2(
                 nodeNumbers=[body.node_modal], massMatrix=z3, stiffnessMatrix=z3, dampingMatrix=z3,
                 forceVector=[0.0, 0.0, 0.0], visualization=eii.VObjectGenericODE2(show=False))))
-            for i, flag in enumerate(MODE_DOFS):
+            for i, flag in enumerate(BLADE_MODE_FLAGS):
                 if not model.case.dofs[flag]:
                     _lock_coordinate(mbs, model.marker_ground_coord, body.node_modal, i,
                                      float(init.q_blade[i]))

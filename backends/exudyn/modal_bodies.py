@@ -7,9 +7,9 @@ ElastoDyn's discretization (``design/elastodyn.md`` sections 3-4, ``harness.phys
 
 * nodes at the element centres, each carrying ElastoDyn's element mass ``BElmntMass``/``TElmntMass`` as a
   point mass (no rotary inertia, as in ElastoDyn);
-* blade modes F1, F2, E1 (in this order) in the pitched blade frame b = (j1, j2, j3) with the span along
-  z: the *twisted* shapes, displacement ``(phi_m(r), psi_m(r), 0)`` (ElastoDyn ``TwistedSF``), so flap also
-  moves along y_b and edge along x_b;
+* blade modes F1, E1, F2 (in this order, :data:`harness.spec.dofs.BLADE_MODES`) in the pitched blade frame
+  b = (j1, j2, j3) with the span along z: the *twisted* shapes, displacement ``(phi_m(r), psi_m(r), 0)``
+  (ElastoDyn ``TwistedSF``), so flap also moves along y_b and edge along x_b;
 * tower modes FA1, FA2 (displacement ``phi_FA,i(h) x``) and SS1, SS2 (displacement ``-phi_SS,i(h) y``,
   since ElastoDyn's q_TSS moves the tower top along a3 = -y); modal coordinates are ElastoDyn's q;
 * the tower top is four massless interface nodes at ``(+-a, 0, H)``, ``(0, +-a, H)`` whose mode values are
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.physics.structure import BladeParameters, TowerParameters
-from harness.spec.dofs import TOWER_DOFS
+from harness.spec.dofs import BLADE_MODES, TOWER_DOFS
 
 #: Half-width (m) of the tower-top interface-node cross (any non-zero value gives the same rigid frame).
 TOWER_TOP_ARM = 1.0
@@ -68,8 +68,6 @@ class ModalBodyData:
         m3 = np.repeat(self.node_mass, 3)
         return self.modes.T @ (m3[:, None] * self.modes)
 
-
-BLADE_MODES = ("F1", "F2", "E1")
 
 
 def blade_body(bp: BladeParameters) -> ModalBodyData:

@@ -22,13 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from backends.exudyn.modal_bodies import BLADE_MODES
 from harness.physics.modal.modes import Mode, modes_from_eigen
 from harness.spec.cases import Case
-from harness.spec.dofs import TOWER_DOFS
+from harness.spec.dofs import BLADE_MODES, TOWER_DOFS
 from harness.spec.model import TurbineSpec
-
-ED_BLADE = {"F1": "F1", "F2": "F2", "E1": "E1"}
 
 
 def operating_point_case(case: Case) -> Case:
@@ -86,7 +83,7 @@ def _dof_map(model: Any) -> tuple[list[str], np.ndarray]:
         for k, body in enumerate(blades.bodies):
             ltg = sd.GetNodeLTGODE2(body.node_modal)
             for i, nm in enumerate(BLADE_MODES):
-                names.append(f"B{k + 1}{ED_BLADE[nm]}")
+                names.append(f"B{k + 1}{nm}")
                 rows.append(unit(ltg[i]))
     return names, np.array(rows)
 

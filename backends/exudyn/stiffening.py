@@ -43,7 +43,7 @@ from harness.physics.structure import BladeParameters, TowerParameters
 
 @dataclass(frozen=True)
 class BladeStiffening:
-    """The two constant matrices of the blade's geometric stiffness (mode order F1, F2, E1).
+    """The two constant matrices of the blade's geometric stiffness (mode order F1, E1, F2).
 
     ``k_omega`` (kg m = N/m per (rad/s)^2): ``sum_J m_J (HubRad + r_J) A_J``.
     ``k_grav`` (N/m): ``-g sum_J m_J A_J`` (the stiffness for a blade pointing straight up).

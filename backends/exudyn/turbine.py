@@ -12,7 +12,7 @@ nacelle             rigid body at the yaw bearing O: NacMass at (NacCMxn, NacCMy
                     ``ObjectConnectorTorsionalSpringDamper`` (YawSpr, YawDamp about YawNeut)
 hub                 rigid body at the apex P = O + Twr2Shft z_n + OverHang x_s: HubMass (HubCM = 0),
                     HubIner about the shaft only; ``ObjectJointGeneric`` to the nacelle, free about x_s
-blades 1-3          ``ObjectFFRFreducedOrder`` each (modes F1 F2 E1 of the twisted shapes), reference
+blades 1-3          ``ObjectFFRFreducedOrder`` each (modes F1 E1 F2 of the twisted shapes), reference
                     node at the root P + HubRad i3 in the pitched frame, clamped to the hub
 drivetrain          ``Node1D`` q_GeAz (LSS angle at the gearbox, no inertia of its own) and ``Node1D``
                     HSS angle carrying ``ObjectRotationalMass1D`` (GenIner); gear

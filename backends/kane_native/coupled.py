@@ -64,7 +64,6 @@ class AeroElasticLoads:
         w = np.zeros((self.span_ad.size, span_ed.size))
         w[np.arange(self.span_ad.size), idx] = 1.0 - xi
         w[np.arange(self.span_ad.size), idx + 1] = xi
-        order = [0, 2, 1]  # parameters' mode order (F1, F2, E1) -> kanewt's (F1, E1, F2)
 
         def mesh(nodes: np.ndarray, tip: np.ndarray) -> np.ndarray:
             root = np.zeros(nodes.shape[:-1] + (1,))
@@ -72,8 +71,8 @@ class AeroElasticLoads:
 
         self.phi_ad = mesh(m.phi, m.phi_tip)
         self.psi_ad = mesh(m.psi, m.psi_tip)
-        self.dphi_ad = mesh(m.dphi, bp.dphi_tip[order])
-        self.dpsi_ad = mesh(m.dpsi, bp.dpsi_tip[order])
+        self.dphi_ad = mesh(m.dphi, bp.dphi_tip)
+        self.dpsi_ad = mesh(m.dpsi, bp.dpsi_tip)
         self.axred_ad = mesh(m.axred, m.axred_tip)
         self.load_map = LineToPointMap(self.span_ad, m.r_nodes, np.full(m.n_bn, m.dr))
 

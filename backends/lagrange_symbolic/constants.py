@@ -25,8 +25,8 @@ kind (``G_SF1F1_SF1F1``). The tower is treated the same way with features
 ``Twr_mu_f = sum_J m_J w_Jf``. Nothing is truncated: with these integrals the kinetic and potential
 energies of ElastoDyn's point-mass bodies are reproduced exactly.
 
-Units: SI, angles in rad. Mode order in names is kanewt's (F1, E1, F2); :mod:`parameters` stores
-(F1, F2, E1).
+Units: SI, angles in rad. Blade modes are named and ordered as in :data:`harness.spec.dofs.BLADE_MODES`
+(F1, E1, F2), the order of the blade arrays of :mod:`harness.physics.structure`.
 """
 
 from __future__ import annotations
@@ -38,10 +38,10 @@ import numpy as np
 
 from harness.errors import SpecError
 from harness.physics.structure import TurbineParameters
+from harness.spec.dofs import BLADE_MODES
 
-BLADE_MODES: tuple[str, ...] = ("F1", "E1", "F2")
-_PARAM_INDEX = {"F1": 0, "F2": 1, "E1": 2}
-TOWER_MODES: tuple[str, ...] = ("FA1", "FA2", "SS1", "SS2")
+#: Index of each blade mode in the blade parameter arrays.
+_MODE_INDEX = {m: i for i, m in enumerate(BLADE_MODES)}
 
 
 def mode_pairs(modes: Sequence[str]) -> list[tuple[str, str]]:
@@ -86,13 +86,13 @@ def _blade_node_features(p: TurbineParameters) -> tuple[np.ndarray, np.ndarray]:
         elif f == "rho":
             node, tip = hub_rad + b.r_nodes, hub_rad + b.flex_length
         elif f.startswith("Phi"):
-            k = _PARAM_INDEX[f[3:]]
+            k = _MODE_INDEX[f[3:]]
             node, tip = b.phi[k], b.phi_tip[k]
         elif f.startswith("Psi"):
-            k = _PARAM_INDEX[f[3:]]
+            k = _MODE_INDEX[f[3:]]
             node, tip = b.psi[k], b.psi_tip[k]
         else:
-            ka, kb = _PARAM_INDEX[f[1:3]], _PARAM_INDEX[f[3:5]]
+            ka, kb = _MODE_INDEX[f[1:3]], _MODE_INDEX[f[3:5]]
             node, tip = b.axred[ka, kb], b.axred_tip[ka, kb]
         rows.append(np.append(node, tip))
     return np.append(b.elem_mass, b.tip_mass), np.array(rows)
@@ -164,9 +164,9 @@ def constant_values(p: TurbineParameters, gravity: float | None = None, pitch: f
             v[gram_name("Twr", TOWER_CANON, f, TOWER_CANON[j])] = float(np.sum(m_t * w_t[i] * w_t[j]))
     # blade stiffness and damping (ED KBF, KBE, CBF, CBE): flap block and edge, uncoupled
     for a, bb in mode_pairs(["F1", "F2"]) + [("E1", "E1")]:
-        v[f"Bl_K_{a}{bb}"] = float(b.k_modal[_PARAM_INDEX[a], _PARAM_INDEX[bb]])
+        v[f"Bl_K_{a}{bb}"] = float(b.k_modal[_MODE_INDEX[a], _MODE_INDEX[bb]])
     for a, bb in [("F1", "F1"), ("F1", "F2"), ("F2", "F1"), ("F2", "F2"), ("E1", "E1")]:
-        v[f"Bl_C_{a}{bb}"] = float(b.c_modal[_PARAM_INDEX[a], _PARAM_INDEX[bb]])
+        v[f"Bl_C_{a}{bb}"] = float(b.c_modal[_MODE_INDEX[a], _MODE_INDEX[bb]])
     # blade shape integrals
     m_b, w_b = _blade_node_features(p)
     for i, f in enumerate(BLADE_CANON):

@@ -29,7 +29,7 @@ from harness.errors import CaseError
 from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
 from harness.results import Result
 from harness.spec.cases import Case
-from harness.spec.dofs import ANGULAR_DOFS, DOF_NAMES, dofs_from_flags
+from harness.spec.dofs import ANGULAR_DOFS, BLADE_MODES, DOF_NAMES, dofs_from_flags
 
 RPM = 30.0 / np.pi
 I_GEAZ, I_DRTR, I_YAW = DOF_NAMES.index("GeAz"), DOF_NAMES.index("DrTr"), DOF_NAMES.index("Yaw")
@@ -107,7 +107,6 @@ def outputs(params: TurbineParameters, pitch: float, q: np.ndarray, u: np.ndarra
     ch: dict[str, np.ndarray] = {}
     un: dict[str, str] = {}
     idx = {d: i for i, d in enumerate(DOF_NAMES)}
-    par_mode = {"F1": 0, "F2": 1, "E1": 2}
     ch["Azimuth"] = np.rad2deg(np.mod(q[:, I_GEAZ] + q[:, I_DRTR] + params.azim_b1_up + 0.5 * np.pi, 2 * np.pi))
     ch["RotSpeed"] = (u[:, I_GEAZ] + u[:, I_DRTR]) * RPM
     ch["LSSTipVxa"] = ch["RotSpeed"].copy()
@@ -115,14 +114,14 @@ def outputs(params: TurbineParameters, pitch: float, q: np.ndarray, u: np.ndarra
     ch["GenSpeed"] = abs(params.gb_ratio) * ch["LSSGagVxa"]
     ch["NacYaw"] = np.rad2deg(q[:, I_YAW])
     for k in (1, 2, 3):
-        qb = {m: q[:, idx[f"B{k}{m}"]] for m in ("F1", "E1", "F2")}
-        xj = sum(b.phi_tip[par_mode[m]] * qb[m] for m in qb)
-        yj = sum(b.psi_tip[par_mode[m]] * qb[m] for m in qb)
+        qb = {m: q[:, idx[f"B{k}{m}"]] for m in BLADE_MODES}
+        xj = sum(b.phi_tip[i] * qb[m] for i, m in enumerate(BLADE_MODES))
+        yj = sum(b.psi_tip[i] * qb[m] for i, m in enumerate(BLADE_MODES))
         ch[f"OoPDefl{k}"] = cp * xj + sp * yj
         ch[f"IPDefl{k}"] = -sp * xj + cp * yj
         if k == 1:
-            ch["TipDzb1"] = -0.5 * sum(b.axred_tip[par_mode[m], par_mode[n]] * qb[m] * qb[n]
-                                       for m in qb for n in qb)
+            ch["TipDzb1"] = -0.5 * sum(b.axred_tip[i, j] * qb[m] * qb[n]
+                                       for i, m in enumerate(BLADE_MODES) for j, n in enumerate(BLADE_MODES))
     t = params.tower
     qfa, qss = q[:, 0:2], q[:, 2:4]
     ch["TTDspFA"] = qfa.sum(axis=1)

@@ -26,7 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from harness.spec.dofs import BLADE_MODES, MODE_E1, MODE_F1, MODE_F2
 from harness.spec.model import TurbineSpec
+
+#: Indices of the two flap modes in the blade arrays (the flap block of the stiffness and damping).
+_FLAP = [MODE_F1, MODE_F2]
 
 
 def shp(x: np.ndarray | float, length: float, coeffs: np.ndarray, deriv: int) -> np.ndarray:
@@ -64,7 +68,8 @@ def interp_stations(frac_nodes: np.ndarray, stations: np.ndarray, values: np.nda
 
 @dataclass
 class BladeParameters:
-    """Per-blade structural parameters (all three blades are identical). Mode order ``(F1, F2, E1)``."""
+    """Per-blade structural parameters (all three blades are identical). Mode order ``(F1, E1, F2)``
+    (:data:`harness.spec.dofs.BLADE_MODES`, the order of each blade's coordinates in q)."""
 
     flex_length: float          # BldFlexL = TipRad - HubRad (m)
     dr: float                   # element length (m)
@@ -86,7 +91,7 @@ class BladeParameters:
     dpsi_tip: np.ndarray
     axred: np.ndarray           # (3, 3, N) axial reduction at nodes (1/m)
     axred_tip: np.ndarray       # (3, 3)
-    # Generalized stiffness and damping in mode order (F1, F2, E1); flap-edge blocks are uncoupled.
+    # Generalized stiffness and damping; the flap modes (F1, F2) and the edge mode are uncoupled.
     k_modal: np.ndarray         # (3, 3) N/m
     c_modal: np.ndarray         # (3, 3) N s/m (not symmetric)
     m_modal: np.ndarray         # (3,) generalized masses incl. tip mass (frequencies only)
@@ -170,9 +175,9 @@ class TurbineParameters:
             "FirstMom": b.first_mom,
             "SecondMom": b.second_mom,
             "BldCG": b.cg,
-            "FreqBF1": b.freq[0],
-            "FreqBF2": b.freq[1],
-            "FreqBE1": b.freq[2],
+            "FreqBF1": b.freq[MODE_F1],
+            "FreqBF2": b.freq[MODE_F2],
+            "FreqBE1": b.freq[MODE_E1],
             "FreqTFA1": t.freq_fa[0],
             "FreqTFA2": t.freq_fa[1],
             "FreqTSS1": t.freq_ss[0],
@@ -198,12 +203,14 @@ def blade_parameters(spec: TurbineSpec) -> BladeParameters:
     elem_mass = mass_den * dr
     tip_mass = float(spec.masses.TipMass[0])
 
-    coeffs = [b.BldFl1Sh, b.BldFl2Sh, b.BldEdgSh]
+    shape_coeffs = {"F1": b.BldFl1Sh, "E1": b.BldEdgSh, "F2": b.BldFl2Sh}
+    coeffs = [shape_coeffs[m] for m in BLADE_MODES]
     curv = np.array([shp(x, length, c, 2) for c in coeffs])          # untwisted SHP'' (3, N)
     cth, sth = np.cos(twist), np.sin(twist)
     # ED Coeff: flap curvature -> (cos, -sin), edge curvature -> (sin, cos) in (j1, j2).
-    ddphi = np.array([curv[0] * cth, curv[1] * cth, curv[2] * sth])
-    ddpsi = np.array([-curv[0] * sth, -curv[1] * sth, curv[2] * cth])
+    is_edge = np.array([m == "E1" for m in BLADE_MODES])[:, None]
+    ddphi = curv * np.where(is_edge, sth, cth)
+    ddpsi = curv * np.where(is_edge, cth, -sth)
     dphi, dphi_tip = half_element_integral(ddphi, dr)
     dpsi, dpsi_tip = half_element_integral(ddpsi, dr)
     phi, phi_tip = half_element_integral(dphi, dr)
@@ -213,13 +220,13 @@ def blade_parameters(spec: TurbineSpec) -> BladeParameters:
 
     tun = np.sqrt(np.outer(b.FlStTunr, b.FlStTunr))
     k = np.zeros((3, 3))
-    k[:2, :2] = np.einsum("j,aj,bj->ab", ei_f * dr, curv[:2], curv[:2]) * tun
-    k[2, 2] = float(np.sum(ei_e * dr * curv[2] ** 2))
+    k[np.ix_(_FLAP, _FLAP)] = np.einsum("j,aj,bj->ab", ei_f * dr, curv[_FLAP], curv[_FLAP]) * tun
+    k[MODE_E1, MODE_E1] = float(np.sum(ei_e * dr * curv[MODE_E1] ** 2))
     shp0 = np.array([shp(x, length, c, 0) for c in coeffs])
     m_no_tip = np.einsum("j,aj->a", elem_mass, shp0**2)
     m_modal = m_no_tip + tip_mass
     freq = np.sqrt(np.diag(k) / m_no_tip) / (2 * np.pi)
-    zeta = np.array([b.BldFlDmp[0], b.BldFlDmp[1], b.BldEdDmp[0]])
+    zeta = np.array([{"F1": b.BldFlDmp[0], "E1": b.BldEdDmp[0], "F2": b.BldFlDmp[1]}[m] for m in BLADE_MODES])
     c = 0.01 * zeta[None, :] * k / (np.pi * freq[None, :])
     mass = tip_mass + float(elem_mass.sum())
     first = float(np.sum(elem_mass * r)) + tip_mass * length
@@ -295,8 +302,9 @@ def initial_blade_modes(bp: BladeParameters, oop: float, ip: float, pitch_rad: f
     """ElastoDyn ``InitBlDefl``: modal amplitudes (q_F1, q_E1) giving tip deflections ``oop`` (along the
     coned i1) and ``ip`` (along i2) with the twisted tip shapes rotated by the pitch angle."""
     cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
-    a = np.array([[bp.phi_tip[0] * cp + bp.psi_tip[0] * sp, bp.phi_tip[2] * cp + bp.psi_tip[2] * sp],
-                  [-bp.phi_tip[0] * sp + bp.psi_tip[0] * cp, -bp.phi_tip[2] * sp + bp.psi_tip[2] * cp]])
+    f, e = MODE_F1, MODE_E1
+    a = np.array([[bp.phi_tip[f] * cp + bp.psi_tip[f] * sp, bp.phi_tip[e] * cp + bp.psi_tip[e] * sp],
+                  [-bp.phi_tip[f] * sp + bp.psi_tip[f] * cp, -bp.phi_tip[e] * sp + bp.psi_tip[e] * cp]])
     if flap1 and edge:
         qf, qe = np.linalg.solve(a, [oop, ip])
         return float(qf), float(qe)
