@@ -21,7 +21,9 @@ import pytest
 from backends.lagrange_symbolic.compare import random_states, relative_errors
 from backends.lagrange_symbolic.dofsets import DOF_SETS
 from backends.lagrange_symbolic.numeric import SymbolicModel
-from backends.lagrange_symbolic.simulate import initial_state, integrate, outputs
+from backends.lagrange_symbolic.simulate import outputs
+from harness.physics.initial import initial_state
+from harness.physics.integrate import integrate_fixed_step
 from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
 from harness.spec.cases import get_case
@@ -126,7 +128,7 @@ def _decay(model_eval, dofs, case, tmax: float) -> tuple[np.ndarray, dict]:
 
     every = int(round(case.sim.dt_out / case.sim.dt))
     steps = int(round(tmax / case.sim.dt))
-    states = integrate(rhs, np.concatenate([q0[act], u0[act]]), case.sim.dt, steps, every)
+    states = integrate_fixed_step(rhs, np.concatenate([q0[act], u0[act]]), case.sim.dt, steps, every)
     time = np.arange(states.shape[0]) * case.sim.dt_out
     qs, us = np.tile(q0, (len(time), 1)), np.tile(u0, (len(time), 1))
     qs[:, act], us[:, act] = states[:, :n], states[:, n:]

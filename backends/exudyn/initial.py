@@ -1,12 +1,9 @@
-"""Initial conditions as ElastoDyn sets them (``Init_ContStates``, ElastoDyn.f90:3574-3733; elastodyn.md
-section 1).
+"""The Exudyn model's initial coordinates: ElastoDyn's initial state (ElastoDyn.f90 ``Init_ContStates``,
+:func:`harness.physics.initial.initial_state`) in the form the Exudyn bodies and nodes take it.
 
-* generator azimuth ``q_GeAz = Azimuth - AzimB1Up - pi/2`` (rad), drivetrain twist 0, ``dq_GeAz/dt =
-  RotSpeed`` (rpm -> rad/s); every other rate is zero;
-* yaw ``q_Yaw = NacYaw``;
-* tower ``q_TFA1 = TTDspFA`` and ``q_TSS1 = -TTDspSS`` (mode 2 gets the value only when mode 1 is off);
-* blades: ``(q_F1, q_E1)`` from OoPDefl/IPDefl with the pitched tip shapes (``InitBlDefl``,
-  :func:`harness.physics.structure.initial_blade_modes`), ``q_F2 = 0``; pitch ``BlPitch``.
+The rotor angle is the one exception: Exudyn's generator-azimuth node is never wrapped, so it starts at the
+unwrapped ``Azimuth - AzimB1Up - pi/2`` (:func:`harness.physics.initial.initial_azimuth`); the outputs wrap
+``Q_GeAz`` as ElastoDyn does (:mod:`backends.exudyn.outputs`).
 """
 
 from __future__ import annotations
@@ -15,8 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.physics.structure import TurbineParameters, initial_blade_modes
+from harness.physics import initial as elastodyn_initial
+from harness.physics.structure import TurbineParameters
 from harness.spec.cases import Case
+from harness.spec.dofs import I_BLADE0, I_GEAZ, I_TFA1, I_TSS2, I_YAW
 
 
 @dataclass(frozen=True)
@@ -26,26 +25,14 @@ class InitialState:
     q_tower: np.ndarray      # (FA1, FA2, SS1, SS2), m
     q_blade: np.ndarray      # (F1, E1, F2), m, the same for the three blades
     yaw: float               # rad
-    psi: float               # internal rotor azimuth q_GeAz + q_DrTr, rad
+    psi: float               # internal rotor azimuth q_GeAz + q_DrTr, rad (not wrapped)
     rotor_speed: float       # rad/s
     pitch: float             # rad
 
 
 def initial_state(params: TurbineParameters, case: Case) -> InitialState:
     """The initial coordinates of ``case`` on the turbine ``params``."""
-    ini, dofs = case.initial, case.dofs
-    q_tower = np.zeros(4)
-    if dofs["TwFADOF1"]:
-        q_tower[0] = ini.TTDspFA
-    elif dofs["TwFADOF2"]:
-        q_tower[1] = ini.TTDspFA
-    if dofs["TwSSDOF1"]:
-        q_tower[2] = -ini.TTDspSS
-    elif dofs["TwSSDOF2"]:
-        q_tower[3] = -ini.TTDspSS
-    pitch = float(np.deg2rad(ini.BlPitch))
-    qf, qe = initial_blade_modes(params.blade, ini.OoPDefl, ini.IPDefl, pitch, dofs["FlapDOF1"],
-                                 dofs["EdgeDOF"])
-    psi = float(np.deg2rad(ini.Azimuth)) - params.azim_b1_up - 0.5 * np.pi
-    return InitialState(q_tower=q_tower, q_blade=np.array([qf, qe, 0.0]), yaw=float(np.deg2rad(ini.NacYaw)),
-                        psi=psi, rotor_speed=ini.RotSpeed * np.pi / 30.0, pitch=pitch)
+    q, u = elastodyn_initial.initial_state(params, case)
+    return InitialState(q_tower=q[I_TFA1:I_TSS2 + 1], q_blade=q[I_BLADE0:I_BLADE0 + 3], yaw=float(q[I_YAW]),
+                        psi=elastodyn_initial.initial_azimuth(params, case.initial), rotor_speed=float(u[I_GEAZ]),
+                        pitch=float(np.deg2rad(case.initial.BlPitch)))

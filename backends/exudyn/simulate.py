@@ -21,15 +21,17 @@ from backends.exudyn.initial import initial_state
 from backends.exudyn.outputs import StructureSensors, output_rows, structure_channels
 from backends.exudyn.solver import SolverOptions, run
 from backends.exudyn.turbine import update_gravity_torque
-from harness.errors import CaseError
 from harness.physics.structure import turbine_parameters
 from harness.results import Result
-from harness.run.registry import SimOptions
+from harness.run.registry import Option, SimOptions
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
-OPTIONS = ("blades", "beam_elements", "spectral_radius")
 DEFAULT_BEAM_ELEMENTS = 24
+#: The backend's options (module docstring).
+OPTIONS = {"blades": Option("modal", choices=("modal", "beam")),
+           "beam_elements": Option(DEFAULT_BEAM_ELEMENTS, low=2, high=200),
+           "spectral_radius": Option(0.9, low=0.0, high=1.0)}
 
 
 @dataclass(frozen=True)
@@ -41,22 +43,7 @@ class ExudynOptions:
 
 def parse_options(extra: dict[str, Any]) -> ExudynOptions:
     """Check the backend options (strings from the command line or typed values)."""
-    unknown = sorted(set(extra) - set(OPTIONS))
-    if unknown:
-        raise CaseError(f"exudyn: unknown option(s) {', '.join(unknown)}; known: {', '.join(OPTIONS)}")
-    blades = str(extra.get("blades", "modal"))
-    if blades not in ("modal", "beam"):
-        raise CaseError(f"exudyn: option blades must be 'modal' or 'beam', found {blades!r}")
-    try:
-        n_el = int(extra.get("beam_elements", DEFAULT_BEAM_ELEMENTS))
-        rho = float(extra.get("spectral_radius", 0.9))
-    except (TypeError, ValueError) as exc:
-        raise CaseError(f"exudyn: bad numeric option: {exc}") from None
-    if not 2 <= n_el <= 200:
-        raise CaseError(f"exudyn: option beam_elements must be in 2..200, found {n_el}")
-    if not 0.0 <= rho <= 1.0:
-        raise CaseError(f"exudyn: option spectral_radius must be in [0, 1], found {rho}")
-    return ExudynOptions(blades=blades, beam_elements=n_el, spectral_radius=rho)
+    return ExudynOptions(**SimOptions(extra=dict(extra)).checked("exudyn", OPTIONS))
 
 
 def build(spec: TurbineSpec, case: Case, opts: ExudynOptions) -> Any:

@@ -5,35 +5,29 @@ from __future__ import annotations
 import numpy as np
 
 from backends.kane_native.linearize import Mode, modes
-from backends.kane_native.model import NDOF
 from backends.kane_native.simulate import build, servo_loads, simulate
-from harness.errors import CaseError
 from harness.physics.controller.simple_vs import generator_torque_fn
 from harness.results import Result
-from harness.run.registry import SimOptions
+from harness.run.registry import Option, SimOptions
 from harness.spec.cases import Case
+from harness.spec.dofs import I_GEAZ, NDOF
 from harness.spec.model import TurbineSpec
 
-OPTIONS = ("coupling", "axial_shortening")
+#: The backend's options: the load coupling scheme and the axial-shortening ablation.
+OPTIONS = {"coupling": Option("loose", choices=("loose", "monolithic")), "axial_shortening": Option(True)}
 
 
 def run_case(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
     """Simulate ``case``. Options: ``coupling=loose|monolithic`` (load coupling scheme) and
     ``axial_shortening=true|false`` (false: the ablation without the AxRed terms)."""
-    unknown = sorted(set(options.extra) - set(OPTIONS))
-    if unknown:
-        raise CaseError(f"kane_native: unknown option(s) {', '.join(unknown)}; known: {', '.join(OPTIONS)}")
-    coupling = options.extra.get("coupling", "loose")
-    axial = str(options.extra.get("axial_shortening", "true")).lower()
-    if axial not in ("true", "false"):
-        raise CaseError(f"kane_native: option axial_shortening must be true or false, found {axial!r}")
+    opts = options.checked("kane_native", OPTIONS)
+    coupling, axial = opts["coupling"], opts["axial_shortening"]
     torque = generator_torque_fn(spec, case.vscontrl)
     if case.aero_enabled:
         from backends.kane_native.coupled import simulate_coupled
 
-        return simulate_coupled(spec, case, progress=options.progress, coupling=coupling,
-                                axial_shortening=axial == "true")
-    setup = build(spec, case, axial_shortening=axial == "true")
+        return simulate_coupled(spec, case, progress=options.progress, coupling=coupling, axial_shortening=axial)
+    setup = build(spec, case, axial_shortening=axial)
     return simulate(spec, case, progress=options.progress, loads_fn=servo_loads(setup.model, torque),
                     coupling=coupling, setup=setup)
 
@@ -44,6 +38,6 @@ def modes_for_case(spec: TurbineSpec, case: Case) -> list[Mode]:
     setup = build(spec, case)
     q0 = np.zeros(NDOF)
     u0 = np.zeros(NDOF)
-    q0[5] = setup.x0[5]
-    u0[5] = setup.x0[NDOF + 5]
+    q0[I_GEAZ] = setup.x0[I_GEAZ]
+    u0[I_GEAZ] = setup.x0[NDOF + I_GEAZ]
     return modes(setup.model, q0, u0)

@@ -1,9 +1,7 @@
 """Time simulation of a case with kane_native: initial conditions, ABM4 stepping, outputs, result.
 
-Initial conditions follow ElastoDyn ``Init_ContStates`` (ElastoDyn.f90:3574-3733): q_GeAz = Azimuth -
-AzimB1Up - pi/2 wrapped to [0, 2 pi); u_GeAz = RotSpeed; q_TFA1 = TTDspFA and q_TSS1 = -TTDspSS (mode 2
-only if mode 1 is off); blade modes from OoPDefl/IPDefl through InitBlDefl; everything else zero.
-After each step q_GeAz is wrapped when q_GeAz + q_DrTr >= 2 pi (ElastoDyn.f90:532).
+Initial conditions and the azimuth wrap after each step are ElastoDyn's (:mod:`harness.physics.initial`:
+ElastoDyn.f90 ``Init_ContStates``, ``ED_UpdateStates``).
 """
 
 from __future__ import annotations
@@ -17,8 +15,9 @@ from backends.kane_native.fast import FastKane
 from backends.kane_native.model import KaneModel, Kinematics, Loads
 from backends.kane_native.outputs import STRUCTURAL_UNITS, structural_outputs
 from harness.errors import CaseError, SimulationError
+from harness.physics.initial import initial_state, wrap_azimuth
 from harness.physics.integrate import ABM4, integrate_adaptive
-from harness.physics.structure import TurbineParameters, initial_blade_modes, turbine_parameters
+from harness.physics.structure import TurbineParameters, turbine_parameters
 from harness.results import Result
 from harness.spec.cases import Case
 from harness.spec.dofs import (
@@ -27,11 +26,7 @@ from harness.spec.dofs import (
     I_DRTR,
     I_GEAZ,
     I_TFA1,
-    I_TFA2,
     I_TSS1,
-    I_TSS2,
-    I_YAW,
-    NB,
     NDOF,
     dofs_from_flags,
 )
@@ -48,27 +43,9 @@ class Setup:
 def build(spec, case: Case, params: TurbineParameters | None = None, axial_shortening: bool = True) -> Setup:
     """The model and initial state for ``case``."""
     params = params or turbine_parameters(spec)
-    ini = case.initial
-    model = KaneModel(params, dofs_from_flags(case.dofs), gravity=case.gravity, pitch=np.deg2rad(ini.BlPitch),
-                      axial_shortening=axial_shortening)
-    q = np.zeros(NDOF)
-    u = np.zeros(NDOF)
-    act = set(model.dofs)
-    if "TFA1" in act:
-        q[I_TFA1] = ini.TTDspFA
-    elif "TFA2" in act:
-        q[I_TFA2] = ini.TTDspFA
-    if "TSS1" in act:
-        q[I_TSS1] = -ini.TTDspSS
-    elif "TSS2" in act:
-        q[I_TSS2] = -ini.TTDspSS
-    q[I_YAW] = np.deg2rad(ini.NacYaw)
-    q[I_GEAZ] = (np.deg2rad(ini.Azimuth) - params.azim_b1_up - 0.5 * np.pi) % (2 * np.pi)
-    u[I_GEAZ] = ini.RotSpeed * np.pi / 30.0
-    qf, qe = initial_blade_modes(params.blade, ini.OoPDefl, ini.IPDefl, model.pitch, "B1F1" in act, "B1E1" in act)
-    for k in range(NB):
-        q[I_BLADE0 + 3 * k] = qf
-        q[I_BLADE0 + 3 * k + 1] = qe
+    model = KaneModel(params, dofs_from_flags(case.dofs), gravity=case.gravity,
+                      pitch=np.deg2rad(case.initial.BlPitch), axial_shortening=axial_shortening)
+    q, u = initial_state(params, case)
     return Setup(model=model, x0=np.concatenate([q, u]))
 
 
@@ -166,8 +143,7 @@ def simulate(spec, case: Case, progress: Callable[[float, float], None] | None =
             rhs = monolithic_rhs
         previous = loads
         x = stepper.step(n, t, x, np.concatenate([u, udot]), rhs)
-        if x[I_GEAZ] + x[I_DRTR] >= 2 * np.pi:
-            x[I_GEAZ] -= 2 * np.pi
+        x[I_GEAZ] = wrap_azimuth(x[I_GEAZ], x[I_DRTR])
         _check(x, n + 1, t + dt, model)
     names = list(rows[0])
     units = {nm: STRUCTURAL_UNITS.get(nm, "(-)") for nm in names}

@@ -22,14 +22,12 @@ def backends() -> list[Backend]:
     def lagrange(spec, case, options):
         from backends.lagrange_symbolic.simulate import simulate_case
 
-        return simulate_case(spec, case, "lagrange_symbolic", "lagrange_se", ("lagrange", "lagrange_se"),
-                             options.extra, options.progress)
+        return simulate_case(spec, case, "lagrange_symbolic", "lagrange_se", ("lagrange", "lagrange_se"), options)
 
     def kane(spec, case, options):
         from backends.lagrange_symbolic.simulate import simulate_case
 
-        return simulate_case(spec, case, "kane_symbolic", "kane_se", ("kane", "kane_se"), options.extra,
-                             options.progress)
+        return simulate_case(spec, case, "kane_symbolic", "kane_se", ("kane", "kane_se"), options)
 
     return [
         Backend(name="lagrange_symbolic",

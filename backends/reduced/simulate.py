@@ -5,9 +5,11 @@ from the models: ElastoDyn's ABM4 (RK4 for the first three steps) at the case's 
 aerodynamic forces are computed once per step from the state at ``t_n`` and extrapolated linearly through
 their values at ``t_{n-1}`` and ``t_n`` within the step (OpenFAST ``InterpOrder = 1``).
 
-Initial state (ElastoDyn ``Init_ContStates`` restricted to the reduced DOFs): ``q_TFA1 = TTDspFA /
-phi_FA(top)``, ``q_TSS1 = -TTDspSS / phi_SS(top)``, ``q_BkF1 = OoPDefl / phi_F1(tip)`` (InitBlDefl with flap
-only at zero pitch), rates zero; the rotor azimuth starts at the case's Azimuth and turns at RotSpeed.
+Initial state (ElastoDyn ``Init_ContStates`` restricted to the reduced DOFs, in the reduced model's own
+kinematics, where the tower-top deflection is ``phi(top) q``): ``q_TFA1 = TTDspFA / phi_FA(top)``,
+``q_TSS1 = -TTDspSS / phi_SS(top)``, ``q_BkF1 = OoPDefl / phi_F1(tip)`` (ElastoDyn's ``InitBlDefl``,
+:func:`harness.physics.initial.initial_blade_modes`, with the flap mode only and at zero pitch: the reduced
+blades are unpitched), rates zero; the rotor azimuth starts at the case's Azimuth and turns at RotSpeed.
 ``IPDefl`` has no DOF to go to and is ignored (recorded in the metadata).
 
 Outputs with OpenFAST names, units and signs: ``OoPDefl{k} = phi_F1(tip) q_BkF1`` (tip deflection along the
@@ -26,15 +28,17 @@ import numpy as np
 from backends.reduced.coupling import ReducedAero, output_units
 from backends.reduced.derive import DOF_NAMES, NB, NDOF
 from backends.reduced.model import I_B1F1, I_TFA1, I_TSS1, ReducedModel
-from harness.errors import CaseError, SimulationError
+from harness.errors import SimulationError
+from harness.physics.initial import initial_blade_modes
 from harness.physics.integrate import ABM4
 from harness.physics.structure import turbine_parameters
 from harness.results import Result
-from harness.run.registry import SimOptions
+from harness.run.registry import Option, SimOptions
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
-OPTIONS = ("tower_rotation",)
+#: The backend's option: ``tower_rotation`` (false: the literature model; true: with tower-top rotation).
+OPTIONS = {"tower_rotation": Option(False)}
 RPM = 30.0 / np.pi
 STRUCT_UNITS = {
     "Azimuth": "(deg)",
@@ -58,7 +62,8 @@ def initial_state(model: ReducedModel, case: Case) -> np.ndarray:
     q = np.zeros(NDOF)
     q[I_TFA1] = ini.TTDspFA / tp.phi_fa_top[0]
     q[I_TSS1] = -ini.TTDspSS / tp.phi_ss_top[0]
-    q[I_B1F1 : I_B1F1 + NB] = ini.OoPDefl / bp.phi_tip[0]
+    q_flap, _ = initial_blade_modes(bp, ini.OoPDefl, 0.0, 0.0, flap1=True, edge=False)
+    q[I_B1F1 : I_B1F1 + NB] = q_flap
     off = np.setdiff1d(np.arange(NDOF), model.active)
     q[off] = 0.0
     return np.concatenate([q, np.zeros(NDOF)])
@@ -166,10 +171,5 @@ def simulate(
 def run_case(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
     """The registered backend's entry point. Option ``tower_rotation=false|true`` (default false: the
     literature model; true: the variant with tower-top rotation, see :mod:`backends.reduced.derive`)."""
-    unknown = sorted(set(options.extra) - set(OPTIONS))
-    if unknown:
-        raise CaseError(f"reduced: unknown option(s) {', '.join(unknown)}; known: {', '.join(OPTIONS)}")
-    rot = str(options.extra.get("tower_rotation", "false")).lower()
-    if rot not in ("true", "false"):
-        raise CaseError(f"reduced: option tower_rotation must be true or false, found {rot!r}")
-    return simulate(spec, case, progress=options.progress, tower_rotation=rot == "true")
+    opts = options.checked("reduced", OPTIONS)
+    return simulate(spec, case, progress=options.progress, tower_rotation=opts["tower_rotation"])

@@ -295,21 +295,3 @@ def turbine_parameters(spec: TurbineSpec) -> TurbineParameters:
         turb_mass=twr_top_mass + tower.mass,
         hub_height=spec.tower.TowerHt + nac.Twr2Shft + nac.OverHang * float(np.sin(tilt)),
     )
-
-
-def initial_blade_modes(bp: BladeParameters, oop: float, ip: float, pitch_rad: float, flap1: bool,
-                        edge: bool) -> tuple[float, float]:
-    """ElastoDyn ``InitBlDefl``: modal amplitudes (q_F1, q_E1) giving tip deflections ``oop`` (along the
-    coned i1) and ``ip`` (along i2) with the twisted tip shapes rotated by the pitch angle."""
-    cp, sp = np.cos(pitch_rad), np.sin(pitch_rad)
-    f, e = MODE_F1, MODE_E1
-    a = np.array([[bp.phi_tip[f] * cp + bp.psi_tip[f] * sp, bp.phi_tip[e] * cp + bp.psi_tip[e] * sp],
-                  [-bp.phi_tip[f] * sp + bp.psi_tip[f] * cp, -bp.phi_tip[e] * sp + bp.psi_tip[e] * cp]])
-    if flap1 and edge:
-        qf, qe = np.linalg.solve(a, [oop, ip])
-        return float(qf), float(qe)
-    if flap1:
-        return float(oop / a[0, 0]), 0.0
-    if edge:
-        return 0.0, float(ip / a[1, 1])
-    return 0.0, 0.0

@@ -3,17 +3,24 @@
 A backend package (``backends/<name>/``) registers itself by defining ``backends() -> list[Backend]`` in
 its ``__init__``; a package that does not (not implemented yet) is simply not registered. Third-party
 backends can register through the ``kanewt.backends`` entry-point group with the same function.
+
+Backend options (``kanewt simulate --option KEY=VALUE``) arrive as strings (or typed values from Python) in
+:attr:`SimOptions.extra`; a backend declares what it accepts as :class:`Option` records and reads them
+through :meth:`SimOptions.checked`, which fills in the defaults, converts the values and refuses unknown
+options and bad values with a :class:`~harness.errors.CaseError` naming the backend, the option and what is
+allowed.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from typing import TYPE_CHECKING, Any
 
-from harness.errors import KanewtError
+from harness.errors import CaseError, KanewtError
 
 if TYPE_CHECKING:
     from harness.results import Result
@@ -23,12 +30,80 @@ if TYPE_CHECKING:
 BACKEND_PACKAGES = ("backends.kane_native", "backends.exudyn", "backends.lagrange_symbolic", "backends.reduced")
 
 
+_TRUE, _FALSE = ("true", "yes", "1"), ("false", "no", "0")
+
+
+@dataclass(frozen=True)
+class Option:
+    """One backend option: its default, whose type (str, bool, int or float) is the option's type, and what
+    it accepts: ``choices`` for a string option, an inclusive range ``[low, high]`` for a number. A boolean
+    accepts true/false, yes/no, 1/0 (any case) or a Python bool."""
+
+    default: str | bool | int | float
+    choices: tuple[str, ...] = ()
+    low: float | None = None
+    high: float | None = None
+
+    def allowed(self) -> str:
+        """What the option accepts, in words (for error messages)."""
+        if isinstance(self.default, bool):
+            return "true or false"
+        if self.choices:
+            quoted = [repr(c) for c in self.choices]
+            return quoted[0] if len(quoted) == 1 else f"{', '.join(quoted[:-1])} or {quoted[-1]}"
+        kind = "an integer" if isinstance(self.default, int) else "a number"
+        lo = "-inf" if self.low is None else f"{self.low:g}"
+        hi = "inf" if self.high is None else f"{self.high:g}"
+        return f"{kind} in [{lo}, {hi}]"
+
+    def convert(self, value: Any) -> str | bool | int | float:
+        """``value`` as the option's type; ValueError when it is not one of the allowed values."""
+        if isinstance(self.default, bool):
+            text = str(value).strip().lower()
+            if text not in _TRUE + _FALSE:
+                raise ValueError(value)
+            return text in _TRUE
+        if isinstance(self.default, int | float):
+            if isinstance(value, bool):
+                raise ValueError(value)
+            number = int(value) if isinstance(self.default, int) else float(value)
+            if not math.isfinite(number) or (self.low is not None and number < self.low) or \
+                    (self.high is not None and number > self.high):
+                raise ValueError(value)
+            return number
+        text = str(value)
+        if self.choices and text not in self.choices:
+            raise ValueError(value)
+        return text
+
+
 @dataclass
 class SimOptions:
-    """Options every backend accepts. ``progress(t, tmax)`` is called as the simulation advances."""
+    """Options every backend accepts. ``progress(t, tmax)`` is called as the simulation advances;
+    ``extra`` holds the backend's own options (see :meth:`checked`)."""
 
     progress: Callable[[float, float], None] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+
+    def checked(self, backend: str, allowed: Mapping[str, Option]) -> dict[str, Any]:
+        """Every option of ``allowed`` with its value from :attr:`extra` (converted) or its default.
+
+        Raises :class:`CaseError` naming ``backend`` for an option not in ``allowed`` (listing the known
+        ones) and for a value the option does not accept (saying what it accepts)."""
+        unknown = sorted(set(self.extra) - set(allowed))
+        if unknown:
+            raise CaseError(f"{backend}: unknown option(s) {', '.join(unknown)}; known: {', '.join(allowed)}")
+        values: dict[str, Any] = {}
+        for name, option in allowed.items():
+            if name not in self.extra:
+                values[name] = option.default
+                continue
+            try:
+                values[name] = option.convert(self.extra[name])
+            except (TypeError, ValueError):
+                raise CaseError(f"{backend}: option {name} must be {option.allowed()}, "
+                                f"found {self.extra[name]!r}") from None
+        return values
 
 
 @dataclass
