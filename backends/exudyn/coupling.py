@@ -27,8 +27,13 @@ import numpy as np
 
 from backends.exudyn import frames
 from harness.errors import CaseError
-from harness.physics.aero.channels import NODE_UNITS
-from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
+from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
+from harness.physics.controller.simple_vs import (
+    GENERATOR_UNITS,
+    SimpleVSController,
+    generator_outputs,
+    generator_torque_fn,
+)
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
@@ -63,6 +68,7 @@ class StepLoads:
     aero: Any = None
     wind: Any = None
     torque_fn: Any = None
+    controller: SimpleVSController | None = None
     warm: Any = None
     span_ad: np.ndarray | None = None
     gen_load: Any = None
@@ -76,8 +82,6 @@ class StepLoads:
     def create(cls, model: Any, spec: TurbineSpec, case: Case) -> StepLoads:
         import exudyn.itemInterface as eii
 
-        from harness.physics.controller.simple_vs import generator_torque_fn
-
         out = cls(model=model, dt_out=case.sim.dt_out)
         if case.aero_enabled:
             from harness.physics.mapping import LineToPointMap
@@ -89,6 +93,8 @@ class StepLoads:
             out.load_dr = dr
             model.blades.add_aero_loads()
         out.torque_fn = generator_torque_fn(spec, case.vscontrl)
+        if out.torque_fn is not None:
+            out.controller = SimpleVSController.from_spec(spec)
         if out.torque_fn is not None and case.dofs["GenDOF"]:
             out.gen_load = model.mbs.AddLoad(eii.LoadCoordinate(markerNumber=model.marker_hss, load=0.0))
         return out
@@ -131,7 +137,7 @@ class StepLoads:
             dr = self.load_dr[:, None]
             blades.apply_point_loads(kin, f_len * dr, m_len * dr)
             if self._on_output_grid(t):
-                rec.update({k: float(v) for k, v in res.rotor.items() if k in AERO_UNITS})
+                rec.update({k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS})
                 rec.update(res.node_channels((0,)))
         if self.torque_fn is not None:
             mbs, p = self.model.mbs, self.model.params
@@ -142,9 +148,7 @@ class StepLoads:
             torque = float(self.torque_fn(t, gen_speed * 30.0 / np.pi))
             if self.gen_load is not None:
                 mbs.SetLoadParameter(self.gen_load, "load", -torque)
-            eff = 0.01 * p.spec.generator.GenEff
-            rec["GenTq"] = torque * 1e-3
-            rec["GenPwr"] = torque * gen_speed * eff * 1e-3
+            rec.update(generator_outputs(torque, gen_speed, self.controller))
         if self._on_output_grid(t):
             self.records[round(t, 9)] = rec
 
@@ -157,12 +161,7 @@ class StepLoads:
         if not self.records:
             return {}, {}
         keys = list(next(iter(self.records.values())).keys())
-        units = dict(AERO_UNITS)
-        units.update({"GenTq": "(kN-m)", "GenPwr": "(kW)"})
-        for name in keys:
-            for suffix, unit in NODE_UNITS.items():
-                if name.endswith(suffix) and name.startswith("B1N"):
-                    units[name] = unit
+        units = {**aero_output_units(), **GENERATOR_UNITS}
         ch: dict[str, np.ndarray] = {}
         rows = []
         for t in times:

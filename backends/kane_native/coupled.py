@@ -32,14 +32,12 @@ from harness.physics.aero.rotor import (
     SteadyWind,
     WarmStart,
 )
-from harness.physics.controller.simple_vs import SimpleVSController
+from harness.physics.controller.simple_vs import GENERATOR_UNITS, SimpleVSController, generator_outputs
 from harness.physics.mapping import LineToPointMap
 from harness.results import Result
 from harness.spec.cases import Case
 from harness.spec.dofs import I_BLADE0, I_GEAZ, NB, NDOF
 from harness.spec.model import TurbineSpec
-
-AERO_UNITS = {**ROTOR_UNITS, "GenTq": "(kN-m)", "GenPwr": "(kW)"}
 
 
 class AeroElasticLoads:
@@ -52,7 +50,7 @@ class AeroElasticLoads:
         self.ctrl = SimpleVSController.from_spec(spec) if case.vscontrl == 1 else None
         self.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
         self.warm: WarmStart | None = None
-        self._units = {**aero_output_units(), "GenTq": "(kN-m)", "GenPwr": "(kW)"}
+        self._units = {**aero_output_units(), **GENERATOR_UNITS}
         self.last: RotorResult | None = None
         m = model
         # ElastoDyn blade line mesh (root, element centres, tip) interpolated linearly in span onto the
@@ -116,12 +114,9 @@ class AeroElasticLoads:
     def outputs(self, t: float, q: np.ndarray, u: np.ndarray, kin: Kinematics, loads: Loads) -> dict[str, float]:
         res = self.last
         assert res is not None
-        out = {k: float(v) for k, v in res.rotor.items() if k in AERO_UNITS}
+        out = {k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS}
         out.update(res.node_channels((0,)))
-        gen_speed = abs(self.model.gbr) * u[I_GEAZ]
-        tq = loads.gen_torque
-        out["GenTq"] = tq * 1e-3
-        out["GenPwr"] = (0.0 if self.ctrl is None else self.ctrl.power(tq, gen_speed)) * 1e-3
+        out.update(generator_outputs(loads.gen_torque, abs(self.model.gbr) * u[I_GEAZ], self.ctrl))
         units = self._units
         return {k: v for k, v in out.items() if k in units}
 

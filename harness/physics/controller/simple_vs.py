@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from harness.spec.model import TurbineSpec
 
 RPM2RADS = math.pi / 30.0
+#: Units of the generator output channels (ServoDyn names).
+GENERATOR_UNITS: dict[str, str] = {"GenTq": "(kN-m)", "GenPwr": "(kW)"}
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,14 @@ class SimpleVSController:
     def power(self, torque: float, gen_speed: float) -> float:
         """Electrical power (W): ``T w GenEff`` (the simple law cannot motor)."""
         return torque * gen_speed * self.gen_eff
+
+
+def generator_outputs(torque: float, gen_speed: float, controller: SimpleVSController | None
+                      ) -> dict[str, float]:
+    """ServoDyn's generator channels at HSS torque ``torque`` (N m) and speed ``gen_speed`` (rad/s):
+    ``GenTq = T`` (kN m) and ``GenPwr = T w GenEff`` (kW; 0 without a controller, VSContrl = 0)."""
+    power = 0.0 if controller is None else controller.power(torque, gen_speed)
+    return {"GenTq": torque * 1e-3, "GenPwr": power * 1e-3}
 
 
 def generator_torque_fn(spec: TurbineSpec, vscontrl: int):
