@@ -16,7 +16,7 @@ from backends.kane_native.model import KaneModel, Kinematics, Loads
 from backends.kane_native.outputs import STRUCTURAL_UNITS, structural_outputs
 from harness.errors import CaseError, SimulationError
 from harness.physics.initial import initial_state, wrap_azimuth
-from harness.physics.integrate import ABM4, integrate_adaptive
+from harness.physics.integrate import ABM4, first_nonfinite_channel, integrate_adaptive
 from harness.physics.structure import TurbineParameters, turbine_parameters
 from harness.results import Result
 from harness.spec.cases import Case
@@ -61,10 +61,9 @@ def make_rhs(fast: FastKane, loads_fn: LoadFn | None) -> Callable[[float, np.nda
     return rhs
 
 
-def _check(x: np.ndarray, n: int, t: float, model: KaneModel) -> None:
-    if not np.all(np.isfinite(x)):
-        bad = int(np.flatnonzero(~np.isfinite(x))[0])
-        name = ("Q_" if bad < NDOF else "QD_") + DOF_NAMES[bad % NDOF]
+def _check(x: np.ndarray, n: int, t: float) -> None:
+    name = first_nonfinite_channel(x, DOF_NAMES)
+    if name is not None:
         raise SimulationError(
             f"kane_native: the state became non-finite ({name}) at step {n}, t = {t:.4f} s; the model is "
             "singular or unstable for this spec/case (check stiffness and masses, or reduce sim.dt)")
@@ -144,7 +143,7 @@ def simulate(spec, case: Case, progress: Callable[[float, float], None] | None =
         previous = loads
         x = stepper.step(n, t, x, np.concatenate([u, udot]), rhs)
         x[I_GEAZ] = wrap_azimuth(x[I_GEAZ], x[I_DRTR])
-        _check(x, n + 1, t + dt, model)
+        _check(x, n + 1, t + dt)
     names = list(rows[0])
     units = {nm: STRUCTURAL_UNITS.get(nm, "(-)") for nm in names}
     if extra_outputs is not None and hasattr(extra_outputs, "units"):

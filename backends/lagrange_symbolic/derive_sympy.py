@@ -38,7 +38,7 @@ from sympy.physics.mechanics import (
     partial_velocity,
 )
 
-from backends.lagrange_symbolic.energy import kinetic_energy, potential_energy
+from backends.lagrange_symbolic.energy import damping_forces, kinetic_energy, potential_energy
 from backends.lagrange_symbolic.kinematics import Description
 
 
@@ -112,12 +112,8 @@ def _frames(desc: Description) -> tuple[ReferenceFrame, dict[str, ReferenceFrame
 def _aux_loads(desc: Description, n_frame: ReferenceFrame, conservative: bool) -> list[tuple[Any, Any]]:
     """Damping (and with ``conservative`` the springs) as forces on auxiliary points moving with dq_k/dt
     along N.x."""
-    gen = [sp.S.Zero] * desc.n
+    gen = damping_forces(desc)
     pos = {d: i for i, d in enumerate(desc.dofs)}
-    for dmp in desc.dampers:
-        for a, da in enumerate(dmp.dofs):
-            for b, db in enumerate(dmp.dofs):
-                gen[pos[da]] -= dmp.damping[a][b] * desc.coords[db][1]
     if conservative:
         for s in desc.springs:
             x = [desc.coords[d][0] - s.offset[a] for a, d in enumerate(s.dofs)]

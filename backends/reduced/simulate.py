@@ -30,7 +30,7 @@ from backends.reduced.derive import DOF_NAMES, NB, NDOF
 from backends.reduced.model import I_B1F1, I_TFA1, I_TSS1, ReducedModel
 from harness.errors import SimulationError
 from harness.physics.initial import initial_blade_modes
-from harness.physics.integrate import ABM4
+from harness.physics.integrate import ABM4, first_nonfinite_channel
 from harness.physics.structure import turbine_parameters
 from harness.results import Result
 from harness.run.registry import Option, SimOptions
@@ -88,9 +88,8 @@ def structural_outputs(model: ReducedModel, t: float, q: np.ndarray, u: np.ndarr
 
 
 def _check(x: np.ndarray, n: int, t: float) -> None:
-    if not np.all(np.isfinite(x)):
-        bad = int(np.flatnonzero(~np.isfinite(x))[0])
-        name = ("Q_" if bad < NDOF else "QD_") + DOF_NAMES[bad % NDOF]
+    name = first_nonfinite_channel(x, DOF_NAMES)
+    if name is not None:
         raise SimulationError(
             f"reduced: the state became non-finite ({name}) at step {n}, t = {t:.4f} s; "
             "reduce sim.dt or check the spec"

@@ -16,7 +16,7 @@ convergence and energy checks.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -91,6 +91,16 @@ def integrate_fixed_step(rhs: Rhs, x0: np.ndarray, dt: float, n_steps: int, ever
             if progress is not None:
                 progress((n + 1) * dt, tmax)
     return np.array(out)
+
+
+def first_nonfinite_channel(x: np.ndarray, dofs: Sequence[str]) -> str | None:
+    """The channel name (``Q_<DOF>`` or ``QD_<DOF>``) of the first non-finite entry of a state
+    ``x = (q, u)`` over ``dofs``, or None when every entry is finite."""
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size == 0:
+        return None
+    n = len(dofs)
+    return ("Q_" if bad[0] < n else "QD_") + dofs[int(bad[0]) % n]
 
 
 def integrate_adaptive(rhs: Rhs, x0: np.ndarray, t_eval: np.ndarray, rtol: float = 1e-10,
