@@ -14,9 +14,9 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.verify.channels import PAPER_CHANNELS
 from harness.verify.metrics import dominant_frequency, envelope_at, nrmse
 
-PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 Q_RATED = ("Q_TFA1", "Q_TFA2", "Q_TSS1", "Q_TSS2", "Q_Yaw", "Q_DrTr", "Q_B1F1", "Q_B1E1", "Q_B1F2", "Q_B2F1",
            "Q_B2E1", "Q_B2F2", "Q_B3F1", "Q_B3E1", "Q_B3F2")
 
@@ -74,7 +74,7 @@ def rated_short():
 def test_rated_short_record_matches_openfast(rated_short) -> None:
     res, ref = rated_short
     bad = []
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         tol = 0.05 if ch == "NacYaw" else 0.02
         a, b = _window(res, ref, ch, 0.0, 20.0)
         v = nrmse(a, b, float(np.ptp(ref[ch])))
@@ -96,7 +96,7 @@ def test_rated_short_record_matches_openfast(rated_short) -> None:
 def test_rated_full_record_matches_openfast() -> None:
     res, ref = _run("rated_steady", 100.0)
     bad = []
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         tol_all, tol_late = (0.05, 0.03) if ch == "NacYaw" else (0.02, 0.01)
         rng = float(np.ptp(ref[ch]))
         for (t0, t1), tol in (((0.0, 100.0), tol_all), ((20.0, 100.0), tol_late)):

@@ -14,11 +14,11 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, available_backends, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.verify.channels import PAPER_CHANNELS
 from harness.verify.metrics import dominant_frequency, nrmse
 
 pytest.importorskip("exudyn")
 
-PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 CASES = ("free_decay_parked", "free_decay_spinning")
 CI_SECONDS = 20.0
 NRMSE_TOL = 0.03
@@ -35,7 +35,7 @@ def _compare(res, ref, ref_range_source) -> list[str]:
     n = res.time.size
     assert np.allclose(res.time, ref.time[:n], atol=1e-9)
     failures = []
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         r = ref[ch][:n]
         value = nrmse(res[ch], r, float(np.ptp(ref_range_source[ch])))
         if not value <= NRMSE_TOL:

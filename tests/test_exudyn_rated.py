@@ -15,6 +15,7 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.verify.channels import PAPER_CHANNELS
 from harness.verify.metrics import nrmse
 
 pytest.importorskip("exudyn")
@@ -24,7 +25,6 @@ try:
 except ImportError as exc:  # the shared aerodynamics / controller are other people's modules
     pytest.skip(f"shared aerodynamics or controller not available: {exc}", allow_module_level=True)
 
-PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 
 
 def _run(case_name: str, tmax: float):
@@ -57,7 +57,7 @@ def test_rated_first_20_s() -> None:
     coupling; here it is an implicit spring-damper, which matters in the transient, not at steady state)."""
     res, ref = _run("rated_steady", 20.0)
     bad = []
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         a, b = _window(res, ref, ch, 0.0, 20.0)
         v = nrmse(a, b, float(np.ptp(ref[ch])))
         if not v <= (0.05 if ch == "NacYaw" else 0.03):
@@ -69,7 +69,7 @@ def test_rated_first_20_s() -> None:
 def test_rated_steady_full_record() -> None:
     res, ref = _run("rated_steady", 100.0)
     bad = []
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         a, b = _window(res, ref, ch, 20.0, 100.0)
         v = nrmse(a, b, float(np.ptp(ref[ch])))
         if not v <= 0.03:

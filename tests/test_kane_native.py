@@ -21,9 +21,9 @@ from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
 from harness.spec.dofs import DOF_NAMES, NDOF
+from harness.verify.channels import PAPER_CHANNELS
 from harness.verify.metrics import dominant_frequency, nrmse
 
-PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 CI_SECONDS = 20.0
 
 
@@ -47,7 +47,7 @@ def _check_decay(res, ref, tmax: float) -> None:
     n = res.time.size
     assert np.allclose(res.time, ref.time[:n])
     failures = []
-    for ch in PAPER + tuple(_q_channels(ref)):
+    for ch in PAPER_CHANNELS + tuple(_q_channels(ref)):
         tol = 0.05 if ch == "NacYaw" else 0.02
         value = nrmse(res[ch], ref[ch][:n], float(np.ptp(ref[ch])))
         if not value <= tol:
@@ -157,7 +157,7 @@ def _check_convergence(tmax: float) -> None:
     case = get_case("free_decay_spinning").with_sim(tmax=tmax)
     coarse = simulate(spec, case)
     fine = simulate(spec, case.with_sim(dt=0.0025))
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         rng = float(np.ptp(fine[ch]))
         assert nrmse(coarse[ch], fine[ch], rng) < 1e-3, ch
 

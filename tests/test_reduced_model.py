@@ -23,6 +23,7 @@ from harness.physics.structure import turbine_parameters
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.verify.channels import PAPER_CHANNELS
 
 X, Y, Z = np.eye(3)
 
@@ -290,6 +291,6 @@ def test_cli_simulate_reduced(tmp_path) -> None:
     )
     assert code in (0, None)
     r = read_out(out)
-    for ch in ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa", "Q_B1F1", "RtAeroCp"):
+    for ch in (*PAPER_CHANNELS, "Q_B1F1", "RtAeroCp"):
         assert ch in r.channels
     assert r.metadata["backend"] == "reduced" and r.time[-1] == pytest.approx(0.5)

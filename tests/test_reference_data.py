@@ -15,11 +15,11 @@ import pytest
 from harness.errors import CaseError
 from harness.results import read_out
 from harness.results.reference import load_reference, reference_case_config, reference_cases, reference_dir
+from harness.verify.channels import PAPER_CHANNELS
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared" / "reference" / "openfast"
 CASES = ["free_decay_parked", "free_decay_spinning", "rated_steady", "rigid_rated_aero"]
-PAPER_CHANNELS = ["OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa"]
 
 
 def test_cases_listed() -> None:
@@ -37,7 +37,7 @@ def test_case_loads(case: str) -> None:
     assert r.time[0] == 0.0 and r.time[-1] == tmax
     assert r.n_samples == round(tmax / 0.01) + 1
     np.testing.assert_allclose(np.diff(r.time), 0.01, atol=1e-9)
-    for ch in PAPER_CHANNELS + ["Q_TFA1", "QD_TFA1", "Q_B1F1", "QD_B1F1"]:
+    for ch in (*PAPER_CHANNELS, "Q_TFA1", "QD_TFA1", "Q_B1F1", "QD_B1F1"):
         assert ch in r.channels
         assert np.all(np.isfinite(r[ch]))
     assert r.units["OoPDefl1"] == "(m)" and r.units["LSSTipVxa"] == "(rpm)" and r.units["NacYaw"] == "(deg)"
