@@ -38,7 +38,7 @@ def test_sections_conserve_the_blade_mass_and_orient_the_principal_axes() -> Non
 
 def test_initial_shape_reproduces_elastodyn_tip_deflection() -> None:
     p = turbine_parameters(default_spec())
-    q = np.array([1.89, 0.0, 0.75])
+    q = np.array([1.89, 0.75, 0.0])                 # (F1, E1, F2): about the free decays' start
     r = np.linspace(0.0, p.blade.flex_length, 25)
     u, rot = initial_shape(p, q, r)
     assert u[-1, 0] == pytest.approx(p.blade.phi_tip @ q, rel=1e-12)

@@ -19,6 +19,7 @@ from harness.physics.structure import turbine_parameters
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.spec.dofs import MODE_E1, MODE_F1, MODE_F2
 
 exu = pytest.importorskip("exudyn")
 
@@ -86,9 +87,9 @@ def test_blade_body_uses_twisted_shapes(params) -> None:
         "j,aj,bj->ab", bp.elem_mass, bp.psi, bp.psi)
     assert m == pytest.approx(expect, rel=1e-12)
     # the twist couples flap and edge: the flap mode moves along y_b too (13 % at the tip)
-    assert abs(bp.psi_tip[0] / bp.phi_tip[0]) > 0.1
+    assert abs(bp.psi_tip[MODE_F1] / bp.phi_tip[MODE_F1]) > 0.1
     assert body.stiffness == pytest.approx(bp.k_modal)
-    assert body.damping[0, 1] != body.damping[1, 0]  # ElastoDyn's damping is not symmetric
+    assert body.damping[MODE_F1, MODE_F2] != body.damping[MODE_F2, MODE_F1]  # ElastoDyn's damping is not symmetric
 
 
 def test_geometric_stiffness_matches_elastodyn_summary(params) -> None:
@@ -99,9 +100,9 @@ def test_geometric_stiffness_matches_elastodyn_summary(params) -> None:
     st = blade_stiffening(params.blade, 1.5, 9.80665)
     w2 = (10 * np.pi / 30 * np.cos(np.deg2rad(2.5))) ** 2
     kc = st.matrix(w2, 0.0)
-    assert kc[0, 0] == pytest.approx(1828.5, rel=0.01)
-    assert kc[1, 1] == pytest.approx(3604.6, rel=0.015)
-    assert kc[2, 2] == pytest.approx(2280.5, rel=0.01)
+    assert kc[MODE_F1, MODE_F1] == pytest.approx(1828.5, rel=0.01)
+    assert kc[MODE_F2, MODE_F2] == pytest.approx(3604.6, rel=0.015)
+    assert kc[MODE_E1, MODE_E1] == pytest.approx(2280.5, rel=0.01)
     assert np.all(np.linalg.eigvalsh(st.k_omega) > 0)       # rotation stiffens
     assert np.all(np.linalg.eigvalsh(st.k_grav) < 0)        # an upright blade is softened by gravity
 
@@ -223,7 +224,8 @@ def test_gravity_moment_of_a_deflected_ffrf_body_is_exact(params) -> None:
 
     data = blade_body(params.blade)
     rot = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])   # blade horizontal along -x
-    q0 = np.array([3.0, 0.5, 1.0])
+    q0 = np.zeros(3)
+    q0[[MODE_F1, MODE_F2, MODE_E1]] = 3.0, 0.5, 1.0
     g = 9.81
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
