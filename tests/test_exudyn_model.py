@@ -93,7 +93,7 @@ def test_blade_body_uses_twisted_shapes(params) -> None:
 
 
 def test_geometric_stiffness_matches_elastodyn_summary(params) -> None:
-    """Diagonals equal ElastoDyn's KTFAGrav/KTSSGrav (elastodyn.md 11.6); the centrifugal blade term is
+    """Diagonals equal ElastoDyn's KTFAGrav/KTSSGrav (printed in its summary file); the centrifugal blade term is
     within 1 % of ElastoDyn's summary KBFCent at 10 rpm (which uses the untwisted shapes)."""
     k = tower_gravity_stiffness(params.tower, params.twr_top_mass, 9.80665)
     assert np.diag(k) == pytest.approx([-6.2006e4, -6.0539e7, -6.1350e4, -7.7099e7], rel=2e-4)

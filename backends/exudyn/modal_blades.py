@@ -10,8 +10,8 @@ the clamped root in the pitched blade frame b = (j1, j2, j3); its modal coordina
 * the modal part of the aerodynamic loads (see :meth:`ModalBlades.apply_point_loads`).
 
 Tip deflections are ElastoDyn's: ``d_j = (sum phi_m,tip q_m, sum psi_m,tip q_m)`` in (j1, j2), so
-``OoPDefl = cos(pitch) d1 + sin(pitch) d2`` and ``IPDefl = -sin(pitch) d1 + cos(pitch) d2`` (elastodyn.md
-section 10).
+``OoPDefl = cos(pitch) d1 + sin(pitch) d2`` and ``IPDefl = -sin(pitch) d1 + cos(pitch) d2`` (ElastoDyn.f90
+``ED_CalcOutput``).
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@
 The nodal floating frame of reference formulation with modal reduction (Zwoelfer and Gerstmayr, Acta
 Mechanica 2021; Exudyn ``ObjectFFRFreducedOrder``) needs a set of mesh nodes in the body frame, a nodal mass
 matrix and a mode basis ``Psi`` (3 displacement components per node and mode). This module supplies
-ElastoDyn's discretization (``design/elastodyn.md`` sections 3-4, ``harness.physics.structure``):
+ElastoDyn's discretization (ElastoDyn.f90 ``SetBladeParameters``, ``SetTowerParameters``, ``Coeff``, as
+:mod:`harness.physics.structure` repeats it):
 
 * nodes at the element centres, each carrying ElastoDyn's element mass ``BElmntMass``/``TElmntMass`` as a
   point mass (no rotary inertia, as in ElastoDyn);

@@ -1,6 +1,6 @@
 """Sensors of the Exudyn turbine and their conversion to OpenFAST output channels.
 
-Channel definitions and signs follow ElastoDyn (``design/elastodyn.md`` section 10, ED.f90:841-1500):
+Channel definitions and signs follow ElastoDyn (ElastoDyn.f90 ``ED_CalcOutput``):
 
 * ``TTDspFA = q_TFA1 + q_TFA2`` (m), ``TTDspSS = -(q_TSS1 + q_TSS2)`` (m, lateral along +y);
 * ``NacYaw`` (deg) the relative nacelle-bearing rotation about the yaw axis;

@@ -1,12 +1,11 @@
 """Geometric stiffness that ElastoDyn gets from axial shortening, written as explicit matrices.
 
 Exudyn's ``ObjectFFRFreducedOrder`` is linear in the floating frame: a mode displaces the nodes along
-``Psi q`` only, so a node does not move towards the root when the body bends. ElastoDyn's kinematics do:
-the position of blade node J carries ``-1/2 q^T A_J q`` along the span j3 (tower: along the vertical a2),
-with the axial-reduction ("S") integrals ``A_J = I[phi'_a phi'_b + psi'_a psi'_b](J)``
-(``design/elastodyn.md`` sections 3.4 and 4.3; ElastoDyn.f90:4965-4988, 5208-5237). Dotting the resulting
-partial velocity ``-(A_J q)_a j3`` with the node's gravity + inertia force ``F_J`` gives the generalized force
-``-K_G q`` with
+``Psi q`` only, so a node does not move towards the root when the body bends. ElastoDyn's kinematics do: the
+position of blade node J carries ``-1/2 q^T A_J q`` along the span j3 (tower: along the vertical a2), with the
+axial-reduction ("S") integrals ``A_J = I[phi'_a phi'_b + psi'_a psi'_b](J)`` (ElastoDyn.f90 ``Coeff``, lines
+4965-4988 and 5208-5237). Dotting the resulting partial velocity ``-(A_J q)_a j3`` with the node's gravity +
+inertia force ``F_J`` gives the generalized force ``-K_G q`` with
 
     K_G = sum_J A_J (F_J . j3),
 

@@ -10,16 +10,15 @@ Splitting every acceleration as ``a = sum_s v_s du_s/dt + a_t`` gives ``M(q) du/
     f_r  = sum_p v_r.(F_p - m_p g z2 - m_p a_t) + sum_b w_r.(M_b - I_b alpha_t - omega x I_b omega)
            - (K q + C u)_r + drivetrain, generator and yaw terms.
 
-The kinematics are ElastoDyn's (``design/elastodyn.md`` sections 2-5; ElastoDyn.f90 SetCoordSy,
-CalculatePositions, CalculateAngularPosVelPAcc, CalculateLinearVelPAcc at OpenFAST v5.0.0): the frame
-chain tower top b (SmllRotTrans of the tower-top slopes), nacelle d (yaw), shaft c (tilt), azimuth e,
-hub g, per-blade g', coned i, pitched j; twisted blade shape functions; axial shortening in the positions
-and partial velocities (the only source of centrifugal stiffening and gravity softening); point masses on
-the blade pitch axes and tower centreline, nacelle inertia about the yaw axis only, hub inertia about the
-shaft only, generator inertia on the HSS through the gearbox. Partial velocities and their time
-derivatives are formed as ElastoDyn forms them (``P(I,1) = omega_parent x P(I,0)`` plus the
-axial-shortening rate terms), and the equations are assembled directly as above (algebraically identical
-to ElastoDyn's FillAugMat).
+The kinematics are ElastoDyn's (ElastoDyn.f90 SetCoordSy, CalculatePositions, CalculateAngularPosVelPAcc,
+CalculateLinearVelPAcc at OpenFAST v5.0.0): the frame chain tower top b (SmllRotTrans of the tower-top
+slopes), nacelle d (yaw), shaft c (tilt), azimuth e, hub g, per-blade g', coned i, pitched j; twisted blade
+shape functions; axial shortening in the positions and partial velocities (the only source of centrifugal
+stiffening and gravity softening); point masses on the blade pitch axes and tower centreline, nacelle inertia
+about the yaw axis only, hub inertia about the shaft only, generator inertia on the HSS through the gearbox.
+Partial velocities and their time derivatives are formed as ElastoDyn forms them (``P(I,1) = omega_parent x
+P(I,0)`` plus the axial-shortening rate terms), and the equations are assembled directly as above
+(algebraically identical to ElastoDyn's FillAugMat).
 
 Vectors are in ElastoDyn's internal inertial basis ``(x, z, -y)`` (see :mod:`.frames`).
 
@@ -84,7 +83,8 @@ class Loads:
 @dataclass
 class Kinematics:
     """Positions, partial velocities (``v*``, ``w*``: shape (..., 16, 3)), their velocity-dependent
-    derivative sums (``*_t``) and frames at one state. See ElastoDyn's naming in elastodyn.md section 5."""
+    derivative sums (``*_t``) and frames at one state (ElastoDyn's PLinVel*, PAngVel*, LinAcc*t, AngAcc*t of
+    ElastoDyn.f90 CalculateLinearVelPAcc and CalculateAngularPosVelPAcc)."""
 
     q: np.ndarray
     u: np.ndarray

@@ -1,5 +1,5 @@
 """Output channels of kane_native with OpenFAST names, units and signs (ElastoDyn ``ED_CalcOutput``,
-ElastoDyn.f90:841-1500; ``design/elastodyn.md`` section 10).
+ElastoDyn.f90:841-1500).
 
 Loads are those the part above a cut applies to the part below: external + gravity - inertia, with
 accelerations from the fresh derivative at the output time (as ED_CalcOutput does); kN and kN m.

@@ -1,9 +1,8 @@
 """The one symbolic description of the turbine that every derivation (Lagrange or Kane) starts from.
 
-It is ElastoDyn's kinematics (``design/elastodyn.md`` sections 2-5; ElastoDyn.f90 SetCoordSy,
-CalculatePositions at OpenFAST v5.0.0) written for symbolic differentiation, in ElastoDyn's internal
-basis ``(x, z, -y)`` (downwind, up, minus lateral). Frames, each with its angular velocity and the
-"up" unit vector z2 in its own components:
+It is ElastoDyn's kinematics (ElastoDyn.f90 SetCoordSy, CalculatePositions at OpenFAST v5.0.0) written for
+symbolic differentiation, in ElastoDyn's internal basis ``(x, z, -y)`` (downwind, up, minus lateral). Frames,
+each with its angular velocity and the "up" unit vector z2 in its own components:
 
 * a: tower base (inertial);
 * b: tower top, the small rotation ``SmllRotTrans(theta_SS, 0, theta_FA)`` of the tower-top slopes

@@ -1,7 +1,7 @@
 """Derived structural parameters of the ElastoDyn-class model, computed from a :class:`TurbineSpec`.
 
 This repeats ElastoDyn's parameter set-up (``Coeff``, ``SetBladeParameters``, ``SetTowerParameters``,
-ElastoDyn.f90:2586-3200 and 4659-5320 at OpenFAST v5.0.0; see ``design/elastodyn.md`` sections 3-4):
+ElastoDyn.f90:2586-3200 and 4659-5320 at OpenFAST v5.0.0):
 
 * uniform elements with nodes at element centres, ``R_J = (J - 1/2) dR``, ``H_J = (J - 1/2) dH``;
   properties interpolated linearly at the nodes (clamped), adjustment factors applied;
