@@ -16,9 +16,9 @@ slopes), nacelle d (yaw), shaft c (tilt), azimuth e, hub g, per-blade g', coned 
 shape functions; axial shortening in the positions and partial velocities (the only source of centrifugal
 stiffening and gravity softening); point masses on the blade pitch axes and tower centreline, nacelle inertia
 about the yaw axis only, hub inertia about the shaft only, generator inertia on the HSS through the gearbox.
-Partial velocities and their time derivatives are formed as ElastoDyn forms them (``P(I,1) = omega_parent x
-P(I,0)`` plus the axial-shortening rate terms), and the equations are assembled directly as above
-(algebraically identical to ElastoDyn's FillAugMat).
+Partial velocities and their time derivatives are formed as ElastoDyn forms them
+(``P(I,1) = omega_parent x P(I,0)`` plus the axial-shortening rate terms), and the equations are assembled
+directly as above (algebraically identical to ElastoDyn's FillAugMat).
 
 Vectors are in ElastoDyn's internal inertial basis ``(x, z, -y)`` (see :mod:`.frames`).
 
