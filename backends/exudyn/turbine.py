@@ -259,9 +259,7 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
     import exudyn as exu
     import exudyn.itemInterface as eii
 
-    spec = params.spec
     g = float(case.gravity)
-    dofs = case.dofs
     geo = reference_geometry(params, init)
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -269,12 +267,32 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
     m_ground = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground))
     n_ground = mbs.AddNode(eii.NodePointGround())
     m_ground_coord = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
-    zero = np.zeros(3)
+    tower, base_joint, m_top = _add_tower(mbs, params, case, init, m_ground, m_ground_coord)
+    nacelle, top_joint, yaw_joint, yaw_spring = _add_nacelle(mbs, params, case, init, geo, m_top, m_ground_coord)
+    hub, shaft_local = _add_hub(mbs, params, case, init, geo, nacelle)
+    n_geaz, n_hss, m_hss, drivetrain = _add_drivetrain(mbs, params, case, init, nacelle, hub, shaft_local,
+                                                       m_ground_coord)
+    model = TurbineModel(sc=sc, mbs=mbs, params=params, case=case, init=init, geometry=geo, tower=tower,
+                         nacelle=nacelle, hub=hub, yaw_joint=yaw_joint, yaw_spring=yaw_spring,
+                         drivetrain=drivetrain, drivetrain_flexible=bool(case.dofs["DrTrDOF"]), node_geaz=n_geaz,
+                         node_hss=n_hss, marker_hss=m_hss, marker_top=m_top,
+                         marker_ground_coord=m_ground_coord,
+                         base_joint=base_joint, top_joint=top_joint, gravity=g)
+    model.blades = blade_factory(model)
+    return model
 
-    # ---- tower: clamped FFRF body, constant gravity softening in its stiffness
+
+def _add_tower(mbs: Any, params: TurbineParameters, case: Case, init: InitialState, m_ground: Any,
+               m_ground_coord: Any) -> tuple[FlexibleBody, Any, Any]:
+    """The tower: a clamped FFRF body with the constant gravity softening in its stiffness; returns the body,
+    its base clamp and the tower-top marker (frame b)."""
+    import exudyn.itemInterface as eii
+
+    g = float(case.gravity)
+    zero = np.zeros(3)
     k_tower_g = tower_gravity_stiffness(params.tower, params.twr_top_mass, g)
     tdata = tower_body(params.tower, k_tower_g)
-    base = np.array([0.0, 0.0, spec.tower.TowerBsHt])
+    base = np.array([0.0, 0.0, params.spec.tower.TowerBsHt])
     tower = _add_flexible(mbs, tdata, base, np.eye(3), zero, zero, init.q_tower, g, "tower")
     base_joint = mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[m_ground, tower.marker_ref],
                                                       constrainedAxes=[1] * 6,
@@ -284,14 +302,25 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
         bodyNumber=tower.obj, meshNodeNumbers=list(tdata.interface_nodes),
         weightingFactors=[1.0 / n_if] * n_if, rotationsExponentialMap=2))
     for i, name in enumerate(TOWER_DOFS):
-        if not dofs[FLAG_OF_DOF[name]]:
+        if not case.dofs[FLAG_OF_DOF[name]]:
             _lock_coordinate(mbs, m_ground_coord, tower.node_modal, i, float(init.q_tower[i]))
+    return tower, base_joint, m_top
 
-    # ---- nacelle on the yaw bearing. The bearing is a massless rigid body clamped to the tower-top frame b,
-    # so that the yaw angle is a relative-rotation coordinate (MarkerBodiesRelativeRotationCoordinate does not
-    # accept FFRF bodies) carrying a coordinate spring-damper; Exudyn's torsional spring-damper on the FFRF
-    # marker gave a wrong linearization (eigenvalues) at deflected tower states.
-    omega_rotor = init.rotor_speed * geo.r_shaft[:, 0]
+
+def _add_nacelle(mbs: Any, params: TurbineParameters, case: Case, init: InitialState, geo: Geometry, m_top: Any,
+                 m_ground_coord: Any) -> tuple[Any, Any, Any, Any]:
+    """The nacelle on the yaw bearing; returns the nacelle body, the tower-top clamp, the yaw joint and the
+    yaw spring-damper.
+
+    The bearing is a massless rigid body clamped to the tower-top frame b, so that the yaw angle is a
+    relative-rotation coordinate (MarkerBodiesRelativeRotationCoordinate does not accept FFRF bodies)
+    carrying a coordinate spring-damper; Exudyn's torsional spring-damper on the FFRF marker gave a wrong
+    linearization (eigenvalues) at deflected tower states."""
+    import exudyn as exu
+    import exudyn.itemInterface as eii
+
+    spec, dofs, g = params.spec, case.dofs, float(case.gravity)
+    zero = np.zeros(3)
     n_brg = _rigid_node(mbs, geo.tower_top, geo.r_top, zero, zero)
     bearing = _rigid_body(mbs, n_brg, 0.0, zero, np.zeros((3, 3)), 0.0)
     m_brg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=bearing))
@@ -315,10 +344,20 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
         markerNumbers=[m_ground_coord, m_yaw], stiffness=yaw.YawSpr if dofs["YawDOF"] else 0.0,
         damping=yaw.YawDamp if dofs["YawDOF"] else 0.0, offset=float(np.deg2rad(yaw.YawNeut)),
         visualization=eii.VObjectConnectorCoordinateSpringDamper(show=False)))
+    return nacelle, top_joint, yaw_joint, yaw_spring
 
-    # ---- hub on the low-speed shaft bearing
+
+def _add_hub(mbs: Any, params: TurbineParameters, case: Case, init: InitialState, geo: Geometry, nacelle: Any
+             ) -> tuple[Any, np.ndarray]:
+    """The hub on the low-speed shaft bearing of the nacelle (free about the shaft axis x_s); returns the hub
+    body and the shaft frame in nacelle axes."""
+    import exudyn as exu
+    import exudyn.itemInterface as eii
+
+    zero = np.zeros(3)
+    omega_rotor = init.rotor_speed * geo.r_shaft[:, 0]
     n_hub = _rigid_node(mbs, geo.apex, geo.r_hub, zero, omega_rotor)
-    hub = _rigid_body(mbs, n_hub, params.hub_mass, zero, np.diag([params.hub_iner, 0.0, 0.0]), g)
+    hub = _rigid_body(mbs, n_hub, params.hub_mass, zero, np.diag([params.hub_iner, 0.0, 0.0]), float(case.gravity))
     shaft_local = frames.rot_y(-params.shaft_tilt)
     m_nac_shaft = mbs.AddMarker(eii.MarkerBodyRigid(
         bodyNumber=nacelle, localHT=exu.HT(rotation=shaft_local, translation=geo.apex_local)))
@@ -327,12 +366,22 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
     mbs.AddObject(eii.ObjectJointGeneric(markerNumbers=[m_nac_shaft, m_hub_shaft],
                                          constrainedAxes=[1, 1, 1, 0, 1, 1],
                                          visualization=eii.VObjectJointGeneric(show=False)))
+    return hub, shaft_local
 
-    # ---- drivetrain: q_GeAz, generator on the HSS through the gearbox, DrTr spring-damper
+
+def _add_drivetrain(mbs: Any, params: TurbineParameters, case: Case, init: InitialState, nacelle: Any, hub: Any,
+                    shaft_local: np.ndarray, m_ground_coord: Any) -> tuple[Any, Any, Any, Any]:
+    """q_GeAz, the generator on the HSS through the gearbox and the DrTr spring-damper (a rigid coordinate
+    constraint when DrTrDOF is off); returns the q_GeAz and HSS nodes, the HSS marker and the drivetrain
+    connector.
+
+    q_GeAz carries ElastoDyn's value (Azimuth - AzimB1Up - pi/2 at t = 0, DrTr = 0), so that the relative
+    hub-nacelle rotation measured about x_s (= q_GeAz + q_DrTr) minus q_GeAz is the twist (coordinate markers
+    read the displacement coordinate without the reference value)."""
+    import exudyn.itemInterface as eii
+
+    dofs = case.dofs
     gbr = params.gb_ratio
-    # q_GeAz carries ElastoDyn's value (Azimuth - AzimB1Up - pi/2 at t = 0, DrTr = 0), so that the
-    # relative hub-nacelle rotation measured about x_s (= q_GeAz + q_DrTr) minus q_GeAz is the twist.
-    # (coordinate markers read the displacement coordinate without the reference value)
     n_geaz = mbs.AddNode(eii.Node1D(referenceCoordinates=[0.0], initialCoordinates=[init.psi],
                                     initialVelocities=[init.rotor_speed]))
     n_hss = mbs.AddNode(eii.Node1D(referenceCoordinates=[0.0], initialCoordinates=[gbr * init.psi],
@@ -347,7 +396,7 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
     m_rel = mbs.AddMarker(eii.MarkerBodiesRelativeRotationCoordinate(
         bodyNumbers=[nacelle, hub], nodeNumber=n_azdata, axis0=list(shaft_local[:, 0])))
     if dofs["DrTrDOF"]:
-        dt = spec.drivetrain
+        dt = params.spec.drivetrain
         drivetrain = mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(
             markerNumbers=[m_geaz, m_rel], stiffness=dt.DTTorSpr, damping=dt.DTTorDmp,
             visualization=eii.VObjectConnectorCoordinateSpringDamper(show=False)))
@@ -356,15 +405,7 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
             markerNumbers=[m_geaz, m_rel], visualization=eii.VObjectConnectorCoordinate(show=False)))
     if not dofs["GenDOF"]:
         _lock_coordinate(mbs, m_ground_coord, n_geaz, 0, init.psi, init.rotor_speed)
-
-    model = TurbineModel(sc=sc, mbs=mbs, params=params, case=case, init=init, geometry=geo, tower=tower,
-                         nacelle=nacelle, hub=hub, yaw_joint=yaw_joint, yaw_spring=yaw_spring,
-                         drivetrain=drivetrain, drivetrain_flexible=bool(dofs["DrTrDOF"]), node_geaz=n_geaz,
-                         node_hss=n_hss, marker_hss=m_hss, marker_top=m_top,
-                         marker_ground_coord=m_ground_coord,
-                         base_joint=base_joint, top_joint=top_joint, gravity=g)
-    model.blades = blade_factory(model)
-    return model
+    return n_geaz, n_hss, m_hss, drivetrain
 
 
 def hub_root_marker(model: TurbineModel, k: int) -> Any:
