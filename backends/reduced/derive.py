@@ -153,10 +153,78 @@ def _integrals(expr: sp.Expr, groups: list[tuple[sp.Symbol, sp.Symbol, sp.Symbol
     return result
 
 
+@dataclass
+class _Mechanics:
+    """The symbolic model of :func:`equations`: frames, points, Kane's equations and the symbols."""
+
+    t: sp.Symbol
+    qd: list
+    ud: list
+    sc: dict[str, sp.Symbol]
+    bsym: dict[tuple[int, int], sp.Symbol]
+    tsym: dict[tuple[int, int], sp.Symbol]
+    n: me.ReferenceFrame
+    rot: me.ReferenceFrame
+    origin: me.Point
+    p_q: me.Point
+    mass: sp.Matrix
+    forcing: sp.Matrix
+    groups: list
+
+
 @functools.lru_cache(maxsize=2)
 def equations(tower_rotation: bool = False) -> Equations:
     """Derive (Kane's method) and generate the numeric equations of the reduced model. Cached per variant;
     a derivation takes a few seconds."""
+    mech = _mechanics(tower_rotation)
+    t, qd, ud, sc = mech.t, mech.qd, mech.ud, mech.sc
+    # plain symbols for code generation
+    qs = sp.symbols("q_TFA1 q_TSS1 q_B1F1 q_B2F1 q_B3F1", real=True)
+    us = sp.symbols("u_TFA1 u_TSS1 u_B1F1 u_B2F1 u_B3F1", real=True)
+    ts = sp.Symbol("t", real=True)
+    plain = {**dict(zip(ud, us, strict=True)), **dict(zip(qd, qs, strict=True))}
+
+    def to_plain(expr):
+        return me.msubs(expr, plain).subs(t, ts)
+
+    def shape_integrals(expr):
+        return _integrals(to_plain(expr), mech.groups)
+
+    mass_i = mech.mass.applyfunc(shape_integrals)
+    forcing_i = mech.forcing.applyfunc(shape_integrals)
+    kmat = sp.diag(sc["k_fa"], sc["k_ss"], sc["k_b"], sc["k_b"], sc["k_b"])
+    cmat = sp.diag(sc["c_fa"], sc["c_ss"], sc["c_b"], sc["c_b"], sc["c_b"])
+    qa = sp.symbols("Q_1:6", real=True)
+    qvec, uvec = sp.Matrix(qs), sp.Matrix(us)
+    forcing_i = forcing_i - kmat * qvec - cmat * uvec + sp.Matrix(qa)
+
+    params = (
+        tuple(sc[nm] for nm in SCALAR_PARAMS)
+        + tuple(mech.bsym[d] for d in BLADE_DEGREES)
+        + tuple(mech.tsym[d] for d in TOWER_DEGREES)
+    )
+    pvec = sp.Matrix(params)
+    mass_fn = sp.lambdify((qvec, ts, pvec), mass_i, modules="numpy", cse=True)
+    forcing_fn = sp.lambdify((qvec, uvec, ts, pvec, sp.Matrix(qa)), forcing_i, modules="numpy", cse=True)
+    point_fns, rotor_fn = _kinematic_functions(mech, to_plain, (qvec, uvec, ts, pvec))
+    return Equations(
+        mass=mass_fn,
+        forcing=forcing_fn,
+        points=point_fns,
+        rotor=rotor_fn,
+        mass_sym=mass_i,
+        forcing_sym=forcing_i,
+        q=tuple(qs),
+        u=tuple(us),
+        t=ts,
+        params=params,
+        tower_rotation=tower_rotation,
+    )
+
+
+def _mechanics(tower_rotation: bool) -> _Mechanics:
+    """Frames, points and bodies of the reduced model (module docstring) and its Kane's equations
+    ``M(q, t) u' = f(q, u, t)`` with generic blade and tower points."""
     t = me.dynamicsymbols._t
     qd = me.dynamicsymbols("q_TFA1 q_TSS1 q_B1F1 q_B2F1 q_B3F1")
     ud = me.dynamicsymbols("u_TFA1 u_TSS1 u_B1F1 u_B2F1 u_B3F1")
@@ -211,75 +279,37 @@ def equations(tower_rotation: bool = False) -> Equations:
 
     kd = [qi.diff(t) - ui for qi, ui in zip(qd, ud, strict=True)]
     km = me.KanesMethod(n, q_ind=list(qd), u_ind=list(ud), kd_eqs=kd)
-    fr, frstar = km.kanes_equations(bodies, forces)
-    mass = km.mass_matrix
-    forcing = km.forcing
-
-    # plain symbols for code generation
-    qs = sp.symbols("q_TFA1 q_TSS1 q_B1F1 q_B2F1 q_B3F1", real=True)
-    us = sp.symbols("u_TFA1 u_TSS1 u_B1F1 u_B2F1 u_B3F1", real=True)
-    ts = sp.Symbol("t", real=True)
-    plain = {**dict(zip(ud, us, strict=True)), **dict(zip(qd, qs, strict=True))}
-
-    def to_plain(expr):
-        return me.msubs(expr, plain).subs(t, ts)
-
+    km.kanes_equations(bodies, forces)
     groups = [(mk, rk, fk, bsym) for mk, rk, fk in blade_syms] + [(mt, at, bt, tsym)]
+    return _Mechanics(t=t, qd=list(qd), ud=list(ud), sc=sc, bsym=bsym, tsym=tsym, n=n, rot=rot, origin=origin,
+                      p_q=p_q, mass=km.mass_matrix, forcing=km.forcing, groups=groups)
 
-    def shape_integrals(expr):
-        return _integrals(to_plain(expr), groups)
 
-    mass_i = mass.applyfunc(shape_integrals)
-    forcing_i = forcing.applyfunc(shape_integrals)
-    kmat = sp.diag(sc["k_fa"], sc["k_ss"], sc["k_b"], sc["k_b"], sc["k_b"])
-    cmat = sp.diag(sc["c_fa"], sc["c_ss"], sc["c_b"], sc["c_b"], sc["c_b"])
-    qa = sp.symbols("Q_1:6", real=True)
-    qvec, uvec = sp.Matrix(qs), sp.Matrix(us)
-    forcing_i = forcing_i - kmat * qvec - cmat * uvec + sp.Matrix(qa)
-
-    params = (
-        tuple(sc[nm] for nm in SCALAR_PARAMS)
-        + tuple(bsym[d] for d in BLADE_DEGREES)
-        + tuple(tsym[d] for d in TOWER_DEGREES)
-    )
-    pvec = sp.Matrix(params)
-    mass_fn = sp.lambdify((qvec, ts, pvec), mass_i, modules="numpy", cse=True)
-    forcing_fn = sp.lambdify((qvec, uvec, ts, pvec, sp.Matrix(qa)), forcing_i, modules="numpy", cse=True)
-
-    # generic point of blade k at span r with flap value f: position, velocity, partial velocities
+def _kinematic_functions(mech: _Mechanics, to_plain: Callable, args: tuple) -> tuple[tuple[Callable, ...], Callable]:
+    """Generated functions of the generic point of each blade at span r with flap value f (position, velocity,
+    partial velocities: 3 + 3 + 15 values) and of the rotor (frame rows, angular velocity, its partials, apex
+    position), all in N components; ``args = (q, u, t, p)``."""
+    t, qd, ud, sc, n, rot = mech.t, mech.qd, mech.ud, mech.sc, mech.n, mech.rot
     rr, ff = sp.symbols("r f", real=True)
     sub_u = {qi.diff(t): ui for qi, ui in zip(qd, ud, strict=True)}
     point_fns = []
     for k in range(NB):
         ang = 2 * sp.pi * k / NB
         e_k = sp.cos(ang) * rot.z - sp.sin(ang) * rot.y
-        pos = p_q.pos_from(origin) + (sc["R_h"] + rr) * e_k + ff * qd[2 + k] * rot.x
+        pos = mech.p_q.pos_from(mech.origin) + (sc["R_h"] + rr) * e_k + ff * qd[2 + k] * rot.x
         pos_n = pos.to_matrix(n)
         vel_n = pos.dt(n).subs(sub_u).to_matrix(n)
         partial = sp.Matrix([[vel_n[c].diff(ui) for c in range(3)] for ui in ud])
         flat = [*to_plain(pos_n), *to_plain(vel_n), *to_plain(partial)]  # 3 + 3 + 15 scalars
-        point_fns.append(sp.lambdify((qvec, uvec, ts, pvec, rr, ff), flat, modules="numpy", cse=True))
-    # rotor frame, angular velocity and its partials, apex position
+        point_fns.append(sp.lambdify((*args, rr, ff), flat, modules="numpy", cse=True))
     dcm = rot.dcm(n)  # rows: R.x, R.y, R.z in N components
     omega = rot.ang_vel_in(n).subs(sub_u).to_matrix(n)
     w_partial = sp.Matrix([[omega[c].diff(ui) for c in range(3)] for ui in ud])
-    apex = p_q.pos_from(origin).to_matrix(n)
+    apex = mech.p_q.pos_from(mech.origin).to_matrix(n)
     rotor_fn = sp.lambdify(
-        (qvec, uvec, ts, pvec),
+        args,
         [to_plain(dcm), to_plain(omega), to_plain(w_partial), to_plain(apex)],
         modules="numpy",
         cse=True,
     )
-    return Equations(
-        mass=mass_fn,
-        forcing=forcing_fn,
-        points=tuple(point_fns),
-        rotor=rotor_fn,
-        mass_sym=mass_i,
-        forcing_sym=forcing_i,
-        q=tuple(qs),
-        u=tuple(us),
-        t=ts,
-        params=params,
-        tower_rotation=tower_rotation,
-    )
+    return tuple(point_fns), rotor_fn
