@@ -166,29 +166,78 @@ def smll_rot_trans(lib: SymLib, t1: Expr, t3: Expr) -> tuple[list[list[Expr]], E
     return rows, w
 
 
+@dataclass
+class _Parts:
+    """What :func:`describe` collects while it walks down the turbine: the frames, point masses, rotary
+    inertias and flexible bodies, and the count of what the model author writes (``au``, the labour)."""
+
+    lib: SymLib
+    coords: Mapping[str, tuple[Expr, Expr]]
+    frames: dict[str, Frame] = field(default_factory=dict)
+    points: list[PointMass] = field(default_factory=list)
+    rigid: list[RigidInertia] = field(default_factory=list)
+    flex: list[FlexBody] = field(default_factory=list)
+    au: Counter = field(default_factory=Counter)
+
+    def q(self, d: str) -> Expr:
+        return self.coords[d][0] if d in self.coords else self.lib.zero
+
+    def qd(self, d: str) -> Expr:
+        return self.coords[d][1] if d in self.coords else self.lib.zero
+
+
+@dataclass
+class _TowerTop:
+    """Tower-top motion: velocity of O in frame a, height of O, the frame b (rows ``t_b`` in a), its angular
+    velocity and up vector in b components."""
+
+    v_o_a: Vec
+    h_o: Expr
+    t_b: list[list[Expr]]
+    om_b: Vec
+    up_b: Vec
+
+
+@dataclass
+class _Shaft:
+    """Shaft frame c (angular velocity, up vector), the apex velocity in c, its height and the rotor angle
+    ``psi = q_GeAz + q_DrTr`` with its rate."""
+
+    om_c: Vec
+    up_c: Vec
+    v_q_c: Vec
+    h_q: Expr
+    psi: Expr
+    psid: Expr
+
+
 def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, Expr]],
              yaw_spring: bool = True) -> Description:
     """The turbine with active ``dofs``. ``coords[d] = (q_d, dq_d/dt)`` for every active DOF and every
     inactive DOF that keeps a value (see :mod:`.dofsets`); DOFs absent from ``coords`` are zero."""
     dofs = tuple(d for d in DOF_NAMES if d in set(dofs))
-    C = lib.const
-    zero, half = lib.zero, lib.rational(1, 2)
-    au: Counter = Counter()   # what the model author writes, by kind (the labour count)
-
-    def q(d: str) -> Expr:
-        return coords[d][0] if d in coords else zero
-
-    def qd(d: str) -> Expr:
-        return coords[d][1] if d in coords else zero
-
+    parts = _Parts(lib, coords)
     fa = [i for i in (1, 2) if f"TFA{i}" in coords]
     ss = [i for i in (1, 2) if f"TSS{i}" in coords]
-    frames: dict[str, Frame] = {}
-    points: list[PointMass] = []
-    rigid: list[RigidInertia] = []
-    flex: list[FlexBody] = []
+    top = _tower(parts, fa, ss)
+    shaft = _nacelle_and_shaft(parts, top)
+    for k in (1, 2, 3):
+        _blade(parts, k, blade_modes(dofs, k), shaft)
+    springs, dampers = _springs_and_dampers(parts, dofs, fa, ss, yaw_spring)
+    return Description(
+        lib=lib, dofs=dofs, q=[coords[d][0] for d in dofs], u=[coords[d][1] for d in dofs],
+        prescribed=[coords[d] for d in DOF_NAMES if d in coords and d not in dofs],
+        frames=parts.frames, points=parts.points, rigid=parts.rigid, flex=parts.flex, springs=springs,
+        dampers=dampers, gravity=lib.const("g"), coords=dict(coords), authored=parts.au)
 
-    # ---- tower top O (ED rZO, ED.f90:6706-6713): a1 (q_FA1 + q_FA2), a2 axial shortening, a3 SS
+
+def _tower(parts: _Parts, fa: list[int], ss: list[int]) -> _TowerTop:
+    """The tower top O (ED rZO, ED.f90:6706-6713: a1 (q_FA1 + q_FA2), a2 axial shortening, a3 SS), the
+    tower as a flexible body in the base frame a, and the tower-top frame b."""
+    lib, au, q, qd = parts.lib, parts.au, parts.q, parts.qd
+    C = lib.const
+    zero, half = lib.zero, lib.rational(1, 2)
+
     def quad(fam: str, idx: list[int], x: dict[int, Expr], y: dict[int, Expr]) -> Expr:
         """sum_ij S_top_ij x_i y_j with the symmetric tower-top axial-reduction matrix."""
         out = zero
@@ -207,33 +256,8 @@ def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, 
     h_o = -half * (quad("FA", fa, qfa, qfa) + quad("SS", ss, qss, qss))
     au["point velocity"] += 1
     au["height"] += 1
-    frames["a"] = Frame("a", (zero, zero, zero), (zero, lib.one, zero))
-
-    # ---- tower: flexible body in frame a
-    tf = tower_features(fa, ss)
-    if tf:
-        vel, hgt = [], []
-        for f in tf:
-            if f.startswith("Phi"):
-                i = int(f[5])
-                u_i = qd(f"T{f[3:5]}{i}")
-                vel.append((u_i, zero, zero) if f[3:5] == "FA" else (zero, zero, u_i))
-                hgt.append(zero)
-            else:
-                fam, i, j = f[1:3], int(f[3]), int(f[4])
-                qi, qj = q(f"T{fam}{i}"), q(f"T{fam}{j}")
-                ui, uj = qd(f"T{fam}{i}"), qd(f"T{fam}{j}")
-                if i == j:
-                    s, sd = -half * qi * qi, -qi * ui
-                else:
-                    s, sd = -qi * qj, -(ui * qj + qi * uj)
-                vel.append((zero, sd, zero))
-                hgt.append(s)
-            au["flexible feature"] += 1
-            au["height"] += 1
-        gram = {(i, j): C(gram_name("Twr", TOWER_CANON, tf[i], tf[j]))
-                for i in range(len(tf)) for j in range(i, len(tf))}
-        flex.append(FlexBody("tower", "a", tf, vel, hgt, gram, [C(f"Twr_mu_{f}") for f in tf]))
+    parts.frames["a"] = Frame("a", (zero, zero, zero), (zero, lib.one, zero))
+    _tower_body(parts, fa, ss)
 
     # ---- tower-top frame b
     th_fa = -sum((C(f"Twr_dphiFA_top{i}") * qfa[i] for i in fa), zero)
@@ -246,23 +270,65 @@ def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, 
     wd = -dot(h, hd) / w
     # angular velocity of the quaternion (w, h): 2 (w h' - w' h + h x h'), in a, then in b components
     om_b = matvec(t_b, scale(2, add(scale(w, hd), scale(-wd, h), cross(h, hd))))
-    up_b = matvec(t_b, frames["a"].up)
-    frames["b"] = Frame("b", om_b, up_b)
+    up_b = matvec(t_b, parts.frames["a"].up)
+    parts.frames["b"] = Frame("b", om_b, up_b)
     au["frame rotation"] += 1
     au["angular velocity"] += 1
+    return _TowerTop(v_o_a=v_o_a, h_o=h_o, t_b=t_b, om_b=om_b, up_b=up_b)
 
+
+def _tower_body(parts: _Parts, fa: list[int], ss: list[int]) -> None:
+    """The tower as a flexible body in frame a: feature velocities and heights of its mode shapes and
+    axial-reduction integrals (:func:`.constants.tower_features`)."""
+    lib, au, q, qd = parts.lib, parts.au, parts.q, parts.qd
+    C = lib.const
+    zero, half = lib.zero, lib.rational(1, 2)
+    tf = tower_features(fa, ss)
+    if not tf:
+        return
+    vel, hgt = [], []
+    for f in tf:
+        if f.startswith("Phi"):
+            i = int(f[5])
+            u_i = qd(f"T{f[3:5]}{i}")
+            vel.append((u_i, zero, zero) if f[3:5] == "FA" else (zero, zero, u_i))
+            hgt.append(zero)
+        else:
+            fam, i, j = f[1:3], int(f[3]), int(f[4])
+            qi, qj = q(f"T{fam}{i}"), q(f"T{fam}{j}")
+            ui, uj = qd(f"T{fam}{i}"), qd(f"T{fam}{j}")
+            if i == j:
+                s, sd = -half * qi * qi, -qi * ui
+            else:
+                s, sd = -qi * qj, -(ui * qj + qi * uj)
+            vel.append((zero, sd, zero))
+            hgt.append(s)
+        au["flexible feature"] += 1
+        au["height"] += 1
+    gram = {(i, j): C(gram_name("Twr", TOWER_CANON, tf[i], tf[j]))
+            for i in range(len(tf)) for j in range(i, len(tf))}
+    parts.flex.append(FlexBody("tower", "a", tf, vel, hgt, gram, [C(f"Twr_mu_{f}") for f in tf]))
+
+
+def _nacelle_and_shaft(parts: _Parts, top: _TowerTop) -> _Shaft:
+    """The nacelle d (yaw about b2) with its mass and yaw inertia, the shaft c (tilt), the hub mass at the
+    apex and the hub and generator inertias about the shaft."""
+    lib, au, q, qd = parts.lib, parts.au, parts.q, parts.qd
+    C = lib.const
+    zero = lib.zero
     # ---- nacelle d: yaw about b2
     cy, sy = lib.cos(q("Yaw")), lib.sin(q("Yaw"))
     r_db = [[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]]
-    om_d = add(matvec(r_db, om_b), (zero, qd("Yaw"), zero))
-    up_d = matvec(r_db, up_b)
-    frames["d"] = Frame("d", om_d, up_d)
-    v_o_d = matvec(r_db, matvec(t_b, v_o_a))
+    om_d = add(matvec(r_db, top.om_b), (zero, qd("Yaw"), zero))
+    up_d = matvec(r_db, top.up_b)
+    parts.frames["d"] = Frame("d", om_d, up_d)
+    v_o_d = matvec(r_db, matvec(top.t_b, top.v_o_a))
     au["frame rotation"] += 1
     au["angular velocity"] += 1
     r_ou = (C("NacCMxn"), C("NacCMzn"), zero)
-    points.append(PointMass("nacelle", "d", C("NacMass"), add(v_o_d, cross(om_d, r_ou)), h_o + dot(up_d, r_ou)))
-    rigid.append(RigidInertia("nacelle", "d", [[0, 0, 0], [0, C("Nacd2Iner"), 0], [0, 0, 0]], om_d))
+    parts.points.append(PointMass("nacelle", "d", C("NacMass"), add(v_o_d, cross(om_d, r_ou)),
+                                  top.h_o + dot(up_d, r_ou)))
+    parts.rigid.append(RigidInertia("nacelle", "d", [[0, 0, 0], [0, C("Nacd2Iner"), 0], [0, 0, 0]], om_d))
     au["point velocity"] += 1
     au["height"] += 1
     au["inertia"] += 1
@@ -272,72 +338,82 @@ def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, 
     r_cd = [[ct, st, 0], [-st, ct, 0], [0, 0, 1]]
     om_c = matvec(r_cd, om_d)
     up_c = matvec(r_cd, up_d)
-    frames["c"] = Frame("c", om_c, up_c)
+    parts.frames["c"] = Frame("c", om_c, up_c)
     au["frame rotation"] += 1
     r_oq = (C("OverHang") + C("Twr2Shft") * st, C("Twr2Shft") * ct, zero)
     v_q_c = add(matvec(r_cd, v_o_d), cross(om_c, r_oq))
-    h_q = h_o + dot(up_c, r_oq)
-    points.append(PointMass("hub", "c", C("HubMass"), v_q_c, h_q))
+    h_q = top.h_o + dot(up_c, r_oq)
+    parts.points.append(PointMass("hub", "c", C("HubMass"), v_q_c, h_q))
     au["point velocity"] += 1
     au["height"] += 1
     psi = q("GeAz") + q("DrTr")
     psid = qd("GeAz") + qd("DrTr")
     # hub inertia about the shaft (HubIner), generator inertia about c1 spinning at GBRatio * dq_GeAz/dt
-    rigid.append(RigidInertia("hub", "c", [[C("HubIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
-                              add(om_c, (psid, zero, zero))))
-    rigid.append(RigidInertia("generator", "c", [[C("GenIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
-                              add(om_c, (C("GBRatio") * qd("GeAz"), zero, zero))))
+    parts.rigid.append(RigidInertia("hub", "c", [[C("HubIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
+                                    add(om_c, (psid, zero, zero))))
+    parts.rigid.append(RigidInertia("generator", "c", [[C("GenIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
+                                    add(om_c, (C("GBRatio") * qd("GeAz"), zero, zero))))
     au["angular velocity"] += 2
     au["inertia"] += 2
+    return _Shaft(om_c=om_c, up_c=up_c, v_q_c=v_q_c, h_q=h_q, psi=psi, psid=psid)
 
-    # ---- blades
-    for k in (1, 2, 3):
-        modes = blade_modes(dofs, k)
-        ang = psi + 2 * lib.pi * lib.rational(k - 1, 3)
-        r_gc = _rot_x(lib.cos(ang), lib.sin(ang))
-        cb, sb = lib.cos(C(f"PreCone{k}")), lib.sin(C(f"PreCone{k}"))
-        cp, sp = lib.cos(C("BlPitch")), lib.sin(C("BlPitch"))
-        # j = pitch(cone(g)): i = [[cb,0,-sb],[0,1,0],[sb,0,cb]] g ; j = [[cp,-sp,0],[sp,cp,0],[0,0,1]] i
-        r_jg = [[cp * cb, -sp, -cp * sb], [sp * cb, cp, -sp * sb], [sb, 0, cb]]
-        om_g = add(matvec(r_gc, om_c), (psid, zero, zero))
-        om_j = matvec(r_jg, om_g)
-        up_j = matvec(r_jg, matvec(r_gc, up_c))
-        fname = f"j{k}"
-        frames[fname] = Frame(fname, om_j, up_j)
-        au["frame rotation"] += 2
-        au["angular velocity"] += 1
-        v_q_j = matvec(r_jg, matvec(r_gc, v_q_c))
-        feats = blade_features(modes)
-        vel, hgt = [], []
-        e1, e2, e3 = (lib.one, zero, zero), (zero, lib.one, zero), (zero, zero, lib.one)
-        for f in feats:
-            if f == "1":
-                vel.append(v_q_j)
-                hgt.append(h_q)
-            elif f == "rho":
-                vel.append(cross(om_j, e3))
-                hgt.append(up_j[2])
-            elif f[:3] in ("Phi", "Psi"):
-                d = f"B{k}{f[3:]}"
-                e = e1 if f[:3] == "Phi" else e2
-                vel.append(add(scale(qd(d), e), scale(q(d), cross(om_j, e))))
-                hgt.append(q(d) * dot(up_j, e))
+
+def _blade(parts: _Parts, k: int, modes: tuple[str, ...], shaft: _Shaft) -> None:
+    """Blade ``k`` (1-based) with active ``modes``: its pitched frame j_k (azimuth, cone, pitch) and the
+    blade as a flexible body in it (:func:`.constants.blade_features`)."""
+    lib, au, q, qd = parts.lib, parts.au, parts.q, parts.qd
+    C = lib.const
+    zero, half = lib.zero, lib.rational(1, 2)
+    ang = shaft.psi + 2 * lib.pi * lib.rational(k - 1, 3)
+    r_gc = _rot_x(lib.cos(ang), lib.sin(ang))
+    cb, sb = lib.cos(C(f"PreCone{k}")), lib.sin(C(f"PreCone{k}"))
+    cp, sp = lib.cos(C("BlPitch")), lib.sin(C("BlPitch"))
+    # j = pitch(cone(g)): i = [[cb,0,-sb],[0,1,0],[sb,0,cb]] g ; j = [[cp,-sp,0],[sp,cp,0],[0,0,1]] i
+    r_jg = [[cp * cb, -sp, -cp * sb], [sp * cb, cp, -sp * sb], [sb, 0, cb]]
+    om_g = add(matvec(r_gc, shaft.om_c), (shaft.psid, zero, zero))
+    om_j = matvec(r_jg, om_g)
+    up_j = matvec(r_jg, matvec(r_gc, shaft.up_c))
+    fname = f"j{k}"
+    parts.frames[fname] = Frame(fname, om_j, up_j)
+    au["frame rotation"] += 2
+    au["angular velocity"] += 1
+    v_q_j = matvec(r_jg, matvec(r_gc, shaft.v_q_c))
+    feats = blade_features(modes)
+    vel, hgt = [], []
+    e1, e2, e3 = (lib.one, zero, zero), (zero, lib.one, zero), (zero, zero, lib.one)
+    for f in feats:
+        if f == "1":
+            vel.append(v_q_j)
+            hgt.append(shaft.h_q)
+        elif f == "rho":
+            vel.append(cross(om_j, e3))
+            hgt.append(up_j[2])
+        elif f[:3] in ("Phi", "Psi"):
+            d = f"B{k}{f[3:]}"
+            e = e1 if f[:3] == "Phi" else e2
+            vel.append(add(scale(qd(d), e), scale(q(d), cross(om_j, e))))
+            hgt.append(q(d) * dot(up_j, e))
+        else:
+            da, db = f"B{k}{f[1:3]}", f"B{k}{f[3:5]}"
+            if da == db:
+                s, sd = -half * q(da) * q(da), -q(da) * qd(da)
             else:
-                da, db = f"B{k}{f[1:3]}", f"B{k}{f[3:5]}"
-                if da == db:
-                    s, sd = -half * q(da) * q(da), -q(da) * qd(da)
-                else:
-                    s, sd = -q(da) * q(db), -(qd(da) * q(db) + q(da) * qd(db))
-                vel.append(add(scale(sd, e3), scale(s, cross(om_j, e3))))
-                hgt.append(s * up_j[2])
-            au["flexible feature"] += 1
-            au["height"] += 1
-        gram = {(i, j): C(gram_name("Bl", BLADE_CANON, feats[i], feats[j]))
-                for i in range(len(feats)) for j in range(i, len(feats))}
-        mu = [C(gram_name("Bl", BLADE_CANON, "1", f)) for f in feats]
-        flex.append(FlexBody(f"blade{k}", fname, feats, vel, hgt, gram, mu))
+                s, sd = -q(da) * q(db), -(qd(da) * q(db) + q(da) * qd(db))
+            vel.append(add(scale(sd, e3), scale(s, cross(om_j, e3))))
+            hgt.append(s * up_j[2])
+        au["flexible feature"] += 1
+        au["height"] += 1
+    gram = {(i, j): C(gram_name("Bl", BLADE_CANON, feats[i], feats[j]))
+            for i in range(len(feats)) for j in range(i, len(feats))}
+    mu = [C(gram_name("Bl", BLADE_CANON, "1", f)) for f in feats]
+    parts.flex.append(FlexBody(f"blade{k}", fname, feats, vel, hgt, gram, mu))
 
-    # ---- springs and dampers
+
+def _springs_and_dampers(parts: _Parts, dofs: tuple[str, ...], fa: list[int], ss: list[int], yaw_spring: bool
+                         ) -> tuple[list[Spring], list[Damper]]:
+    """Tower, blade, drivetrain and (with ``yaw_spring``, ServoDyn's) yaw springs and dampers of the
+    active DOFs."""
+    C, zero, au = parts.lib.const, parts.lib.zero, parts.au
     springs: list[Spring] = []
     dampers: list[Damper] = []
     for fam, idx in (("FA", fa), ("SS", ss)):
@@ -370,10 +446,4 @@ def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, 
         dampers.append(Damper(["Yaw"], [[C("YawDamp")]]))
         au["spring"] += 1
         au["damper"] += 1
-
-    return Description(
-        lib=lib, dofs=dofs, q=[coords[d][0] for d in dofs], u=[coords[d][1] for d in dofs],
-        prescribed=[coords[d] for d in DOF_NAMES if d in coords and d not in dofs],
-        frames=frames, points=points, rigid=rigid, flex=flex, springs=springs, dampers=dampers,
-        gravity=C("g"), coords=dict(coords), authored=au)
-
+    return springs, dampers
