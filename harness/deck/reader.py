@@ -119,27 +119,9 @@ def read_deck(fst_path: str | Path) -> Deck:
         servo["YawSpr"] = 0.0
         servo["YawDamp"] = 0.0
 
-    spec = _turbine_spec(ed, servo, blade, tower, (aero_blade, airfoils, aero_opts),
-                         m.Environment(Gravity=gravity, AirDens=air_dens if ad_air is None else ad_air))
-    dofs = {k: ed["dofs"][k] for k in DOF_FLAGS}
-    case = DeckCase(
-        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=aero_enabled,
-        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=dt_out,
-        gravity=gravity,
-        sources={"fst": str(fst.path), "elastodyn": ed_name, "aerodyn": ad_name, "servodyn": srv_name,
-                 "inflowwind": ifw_name},
-    )
-    return Deck(spec=spec, case=case, fst=fst.path)
-
-
-def _turbine_spec(ed: dict[str, Any], servo: dict[str, Any], blade: m.BladeStructure, tower: m.TowerStructure,
-                  aero: tuple[m.AeroBlade, list[m.Airfoil], m.AeroOptions], environment: m.Environment
-                  ) -> m.TurbineSpec:
-    """The turbine of the deck from its ElastoDyn and ServoDyn values, blade, tower and AeroDyn data."""
-    aero_blade, airfoils, aero_opts = aero
-    return m.TurbineSpec(
+    spec = m.TurbineSpec(
         name=ed["title"] or "OpenFAST deck",
-        environment=environment,
+        environment=m.Environment(Gravity=gravity, AirDens=air_dens if ad_air is None else ad_air),
         rotor=m.Rotor(NumBl=ed["NumBl"], TipRad=ed["TipRad"], HubRad=ed["HubRad"],
                       PreCone=tuple(ed["PreCone"]), HubCM=ed["HubCM"], UndSling=ed["UndSling"],
                       Delta3=ed["Delta3"], AzimB1Up=ed["AzimB1Up"]),
@@ -160,6 +142,15 @@ def _turbine_spec(ed: dict[str, Any], servo: dict[str, Any], blade: m.BladeStruc
         airfoils=airfoils,
         aero=aero_opts,
     )
+    dofs = {k: ed["dofs"][k] for k in DOF_FLAGS}
+    case = DeckCase(
+        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=aero_enabled,
+        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=dt_out,
+        gravity=gravity,
+        sources={"fst": str(fst.path), "elastodyn": ed_name, "aerodyn": ad_name, "servodyn": srv_name,
+                 "inflowwind": ifw_name},
+    )
+    return Deck(spec=spec, case=case, fst=fst.path)
 
 
 def _read_elastodyn(path: Path) -> dict[str, Any]:
