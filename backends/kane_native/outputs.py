@@ -40,15 +40,11 @@ def _rigid_torque(inertia: float, axis: np.ndarray, alpha: np.ndarray, omega: np
 def structural_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Loads | None
                        ) -> dict[str, float]:
     """All structural channels at one time from the state, its kinematics and accelerations."""
-    out = motion_outputs(model, kin)
-    out.update(load_outputs(model, kin, udot, loads or Loads()))
-    return out
-
-
-def motion_outputs(model: KaneModel, kin: Kinematics) -> dict[str, float]:
-    """Deflections, angles, speeds and the ``Q_*``/``QD_*`` channels at one state."""
     q, u = kin.q, kin.u
+    loads = loads or Loads()
+    g = model.gravity * A2
     out: dict[str, float] = {}
+    # ---- motions
     for k in range(NB):
         tip = kin.tip_s0s[k] - model.flex_l * kin.j[k, 2]
         out[f"OoPDefl{k + 1}"] = float(tip @ kin.i[k, 0])
@@ -71,14 +67,8 @@ def motion_outputs(model: KaneModel, kin: Kinematics) -> dict[str, float]:
     for n, d in enumerate(DOF_NAMES):
         out[f"Q_{d}"] = float(q[n])
         out[f"QD_{d}"] = float(u[n])
-    return out
 
-
-def load_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Loads) -> dict[str, float]:
-    """Blade-root, rotor, yaw-bearing and tower-base loads (kN, kN m): external + gravity - inertia of
-    everything above each cut, with the accelerations ``udot``."""
-    g = model.gravity * A2
-    out: dict[str, float] = {}
+    # ---- loads (external + gravity - inertia of everything above each cut)
     dr = model.dr
     a_s = kin.a_s_t + np.einsum("knsx,s->knx", kin.v_s, udot)
     fb = -model.m_bn[None, :, None] * (g + a_s)
