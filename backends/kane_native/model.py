@@ -54,16 +54,6 @@ _E = np.eye(3)
 A1, A2, A3 = _E[0], _E[1], _E[2]
 
 
-def _fixed_in(v0: np.ndarray, v01: np.ndarray, w: np.ndarray, w1: np.ndarray, omega: np.ndarray, r: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """Partial velocities of a point fixed at ``r`` in a body whose origin has partial velocities ``v0``
-    (derivatives ``v01``) and whose partial angular velocities are ``w`` (``w1``), angular velocity
-    ``omega``: ``v = v0 + w x r`` and ``v1 = v01 + w1 x r + w x (omega x r)``."""
-    v = v0 + cross(w, r)
-    v1 = v01 + cross(w1, r) + cross(w, cross(omega, r))
-    return v, v1
-
-
 @dataclass
 class Loads:
     """Applied loads in ElastoDyn's basis. Blade loads are per unit length at the structural nodes."""
@@ -217,30 +207,7 @@ class KaneModel:
         """Frames, positions, partial velocities and velocity-dependent accelerations at (q, u)."""
         q = np.asarray(q, dtype=float)
         u = np.asarray(u, dtype=float)
-        b, d, c, e, fr_i, fr_j = self._frames(q)
-        r_o, r_ou, r_oq, r_qc, r_s0s, r_qs, tip_s0s, r_t = self._positions(q, d, c, e, fr_j)
-        w_b, w_n, w_n1, w_h, w_h1, w_g, w_g1 = self._angular_partials(u, d[1], c[0])
-        omega_n, omega_h, omega_g = u @ w_n, u @ w_h, u @ w_g
-        v_o, v_o1 = self._tower_top_partials(q, u)
-        v_u, v_u1 = _fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_ou)
-        v_q, v_q1 = _fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_oq)
-        v_c, v_c1 = _fixed_in(v_q, v_q1, w_h, w_h1, omega_h, r_qc)
-        v_s, v_s1, w_m = self._blade_partials(q, u, fr_j, r_qs, w_h, w_h1, omega_h, v_q, v_q1)
-        v_t, v_t1 = self._tower_partials(q, u)
-        return Kinematics(
-            q=q, u=u, b=b, d=np.array(d), c=np.array(c), e=np.array(e),
-            i=fr_i, j=fr_j, r_o=r_o, r_u=r_o + r_ou, r_q=r_o + r_oq, r_c=r_o + r_oq + r_qc,
-            r_s=r_o + r_oq + r_qs, r_qs=r_qs, r_s0s=r_s0s, r_t=r_t, tip_s0s=tip_s0s,
-            v_o=v_o, v_u=v_u, v_q=v_q, v_c=v_c, v_s=v_s, v_t=v_t, w_b=w_b, w_n=w_n, w_h=w_h, w_g=w_g, w_m=w_m,
-            omega_n=omega_n, omega_h=omega_h, omega_g=omega_g,
-            a_o_t=u @ v_o1, a_u_t=u @ v_u1, a_c_t=u @ v_c1, a_s_t=np.einsum("s,knsx->knx", u, v_s1),
-            a_t_t=np.einsum("s,nsx->nx", u, v_t1), alpha_n_t=u @ w_n1, alpha_h_t=u @ w_h1, alpha_g_t=u @ w_g1,
-        )
-
-    def _frames(self, q: np.ndarray) -> tuple[np.ndarray, tuple, tuple, tuple, np.ndarray, np.ndarray]:
-        """Tower-top frame b (rows), nacelle d, shaft c and azimuth e (tuples of unit vectors), and the coned
-        i and pitched j frames of the blades (3 blades, 3 rows, 3) (ElastoDyn SetCoordSy)."""
-        qfa, qss = q[0:2], q[2:4]
+        qfa, qss, ufa, uss = q[0:2], q[2:4], u[0:2], u[2:4]
         # tower-top frame b: SmllRotTrans(ThetaSS, 0, ThetaFA)
         th_fa = -float(self.dphi_fa_top @ qfa)
         th_ss = float(self.dphi_ss_top @ qss)
@@ -261,25 +228,22 @@ class KaneModel:
         i3 = sb * e1 + cb * g3p
         cpt, spt = np.cos(self.pitch), np.sin(self.pitch)
         j1, j2, j3 = cpt * i1 - spt * i2, spt * i1 + cpt * i2, i3
-        return b, (d1, d2, d3), (c1, c2, c3), (e1, e2, e3), np.stack([i1, i2, i3], axis=1), \
-            np.stack([j1, j2, j3], axis=1)
+        fr_i = np.stack([i1, i2, i3], axis=1)
+        fr_j = np.stack([j1, j2, j3], axis=1)
 
-    def _positions(self, q: np.ndarray, d: tuple, c: tuple, e: tuple, fr_j: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Tower top ``r_o``; nacelle CM, apex and hub CM relative to their parents (``r_ou``, ``r_oq``,
-        ``r_qc``); blade nodes from the root and from the apex (``r_s0s``, ``r_qs``), blade tips from the root
-        and tower nodes (ElastoDyn CalculatePositions), with the axial shortening along the span."""
-        qfa, qss = q[0:2], q[2:4]
-        j1, j2, j3 = fr_j[:, 0], fr_j[:, 1], fr_j[:, 2]
+        # ---- positions
         ax_top = qfa @ self.ax_fa_top @ qfa + qss @ self.ax_ss_top @ qss
         r_o = (qfa.sum()) * A1 + (self.tower_ht - 0.5 * ax_top) * A2 + (qss.sum()) * A3
         xn, yn, zn = self.nac_cm
-        r_ou = xn * d[0] + zn * d[1] - yn * d[2]
-        r_oq = self.twr2shft * d[1] + self.overhang * c[0]
-        r_qc = self.hub_cm * e[0]
+        r_ou = xn * d1 + zn * d2 - yn * d3
+        r_oq = self.twr2shft * d2 + self.overhang * c1
+        r_qc = self.hub_cm * e1
         qb = q[I_BLADE0:].reshape(NB, 3)
+        ub = u[I_BLADE0:].reshape(NB, 3)
         dx = qb @ self.phi                                   # (3, N)
         dy = qb @ self.psi
         aq = np.einsum("abn,kb->kan", self.axred, qb)        # (3 blades, 3 modes, N)
+        au = np.einsum("abn,kb->kan", self.axred, ub)
         ax = 0.5 * np.einsum("kan,ka->kn", aq, qb)
         r_s0s = dx[..., None] * j1[:, None] + dy[..., None] * j2[:, None] + \
             (self.r_nodes[None] - ax)[..., None] * j3[:, None]
@@ -290,12 +254,8 @@ class KaneModel:
         axt = 0.5 * (np.einsum("a,abn,b->n", qfa, self.ax_fa, qfa) + np.einsum("a,abn,b->n", qss, self.ax_ss, qss))
         r_t = np.outer(qfa @ self.phi_fa, A1) + np.outer(self.tower_bs + self.h_nodes - axt, A2) + \
             np.outer(qss @ self.phi_ss, A3)
-        return r_o, r_ou, r_oq, r_qc, r_s0s, r_qs, tip_s0s, r_t
 
-    def _angular_partials(self, u: np.ndarray, d2: np.ndarray, c1: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Partial angular velocities (16, 3) of the tower top, nacelle, hub and generator (``w_b``, ``w_n``,
-        ``w_h``, ``w_g``) and the time derivatives ``w_n1``, ``w_h1``, ``w_g1`` (ElastoDyn
-        CalculateAngularPosVelPAcc)."""
+        # ---- partial angular velocities and their derivatives
         w_b = np.zeros((NDOF, 3))
         w_b[I_TFA1] = -self.dphi_fa_top[0] * A3
         w_b[I_TFA2] = -self.dphi_fa_top[1] * A3
@@ -310,38 +270,36 @@ class KaneModel:
         w_h = w_n.copy()
         w_h[I_GEAZ] = c1
         w_h[I_DRTR] = c1
+        omega_h = u @ w_h
         w_h1 = w_n1.copy()
         w_h1[I_GEAZ] = w_h1[I_DRTR] = cross(omega_n, c1)
         w_g = w_n.copy()
         w_g[I_GEAZ] = self.gbr * c1
+        omega_g = u @ w_g
         w_g1 = w_n1.copy()
         w_g1[I_GEAZ] = self.gbr * w_h1[I_GEAZ]
-        return w_b, w_n, w_n1, w_h, w_h1, w_g, w_g1
 
-    def _tower_top_partials(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Partial linear velocities (16, 3) of the tower top O and their time derivatives."""
+        # ---- partial linear velocities
         v_o = np.zeros((NDOF, 3))
         v_o1 = np.zeros((NDOF, 3))
-        afa, ass = self.ax_fa_top @ q[0:2], self.ax_ss_top @ q[2:4]
-        afa_d, ass_d = self.ax_fa_top @ u[0:2], self.ax_ss_top @ u[2:4]
+        afa, ass = self.ax_fa_top @ qfa, self.ax_ss_top @ qss
+        afa_d, ass_d = self.ax_fa_top @ ufa, self.ax_ss_top @ uss
         for m in range(2):
             v_o[m] = A1 - afa[m] * A2
             v_o[2 + m] = A3 - ass[m] * A2
             v_o1[m] = -afa_d[m] * A2
             v_o1[2 + m] = -ass_d[m] * A2
-        return v_o, v_o1
 
-    def _blade_partials(self, q: np.ndarray, u: np.ndarray, fr_j: np.ndarray, r_qs: np.ndarray, w_h: np.ndarray,
-                        w_h1: np.ndarray, omega_h: np.ndarray, v_q: np.ndarray, v_q1: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Partial linear velocities of the blade nodes (3, N, 16, 3), their time derivatives, and the partial
-        angular velocities of the blade elements: the hub's DOFs through the apex, the blade's own modes
-        ``Phi j1 + Psi j2 - (A q) j3`` (linear) and ``-Psi' j1 + Phi' j2`` (angular)."""
-        j1, j2, j3 = fr_j[:, 0], fr_j[:, 1], fr_j[:, 2]
-        qb = q[I_BLADE0:].reshape(NB, 3)
-        ub = u[I_BLADE0:].reshape(NB, 3)
-        aq = np.einsum("abn,kb->kan", self.axred, qb)        # (3 blades, 3 modes, N)
-        au = np.einsum("abn,kb->kan", self.axred, ub)
+        def fixed_in(v0, v01, w, w1, om, r):
+            v = v0 + cross(w, r)
+            v1 = v01 + cross(w1, r) + cross(w, cross(om, r))
+            return v, v1
+
+        v_u, v_u1 = fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_ou)
+        v_q, v_q1 = fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_oq)
+        v_c, v_c1 = fixed_in(v_q, v_q1, w_h, w_h1, omega_h, r_qc)
+
+        # blade nodes
         nbn = self.n_bn
         v_s = np.zeros((NB, nbn, NDOF, 3))
         v_s1 = np.zeros((NB, nbn, NDOF, 3))
@@ -362,11 +320,8 @@ class KaneModel:
         v_s[:, :, hub] = v_q[None, None, hub] + cross(w_h[None, None, hub], r)
         vel_r = (v_rel + cross(omega_h[None, None], r_qs))[:, :, None, :]
         v_s1[:, :, hub] = v_q1[None, None, hub] + cross(w_h1[None, None, hub], r) + cross(w_h[None, None, hub], vel_r)
-        return v_s, v_s1, w_m
 
-    def _tower_partials(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Partial linear velocities of the tower nodes (NT, 16, 3) and their time derivatives."""
-        qfa, qss, ufa, uss = q[0:2], q[2:4], u[0:2], u[2:4]
+        # tower nodes
         ntn = self.n_tn
         v_t = np.zeros((ntn, NDOF, 3))
         v_t1 = np.zeros((ntn, NDOF, 3))
@@ -379,7 +334,16 @@ class KaneModel:
             v_t[:, 2 + m] = np.outer(self.phi_ss[m], A3) - np.outer(ass_n[m], A2)
             v_t1[:, m] = -np.outer(afa_nd[m], A2)
             v_t1[:, 2 + m] = -np.outer(ass_nd[m], A2)
-        return v_t, v_t1
+
+        return Kinematics(
+            q=q, u=u, b=b, d=np.array([d1, d2, d3]), c=np.array([c1, c2, c3]), e=np.array([e1, e2, e3]),
+            i=fr_i, j=fr_j, r_o=r_o, r_u=r_o + r_ou, r_q=r_o + r_oq, r_c=r_o + r_oq + r_qc,
+            r_s=r_o + r_oq + r_qs, r_qs=r_qs, r_s0s=r_s0s, r_t=r_t, tip_s0s=tip_s0s,
+            v_o=v_o, v_u=v_u, v_q=v_q, v_c=v_c, v_s=v_s, v_t=v_t, w_b=w_b, w_n=w_n, w_h=w_h, w_g=w_g, w_m=w_m,
+            omega_n=omega_n, omega_h=omega_h, omega_g=omega_g,
+            a_o_t=u @ v_o1, a_u_t=u @ v_u1, a_c_t=u @ v_c1, a_s_t=np.einsum("s,knsx->knx", u, v_s1),
+            a_t_t=np.einsum("s,nsx->nx", u, v_t1), alpha_n_t=u @ w_n1, alpha_h_t=u @ w_h1, alpha_g_t=u @ w_g1,
+        )
 
     # -------------------------------------------------------------------------------------- assembly
     def assemble(self, kin: Kinematics, loads: Loads | None = None) -> tuple[np.ndarray, np.ndarray]:
