@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 
 from backends.kane_native.frames import cross, from_iec, smll_rot_trans_many, to_iec
-from backends.kane_native.model import I_BLADE0, I_GEAZ, NB, NDOF, KaneModel, Kinematics, Loads
+from backends.kane_native.model import KaneModel, Kinematics, Loads
 from backends.kane_native.simulate import build, simulate
 from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
 from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
@@ -32,13 +32,12 @@ from harness.physics.aero.rotor import (
     SteadyWind,
     WarmStart,
 )
-from harness.physics.controller.simple_vs import SimpleVSController
+from harness.physics.controller.simple_vs import GENERATOR_UNITS, SimpleVSController, generator_outputs
 from harness.physics.mapping import LineToPointMap
 from harness.results import Result
 from harness.spec.cases import Case
+from harness.spec.dofs import I_BLADE0, I_GEAZ, NB, NDOF
 from harness.spec.model import TurbineSpec
-
-AERO_UNITS = {**ROTOR_UNITS, "GenTq": "(kN-m)", "GenPwr": "(kW)"}
 
 
 class AeroElasticLoads:
@@ -51,7 +50,7 @@ class AeroElasticLoads:
         self.ctrl = SimpleVSController.from_spec(spec) if case.vscontrl == 1 else None
         self.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
         self.warm: WarmStart | None = None
-        self._units = {**aero_output_units(), "GenTq": "(kN-m)", "GenPwr": "(kW)"}
+        self._units = {**aero_output_units(), **GENERATOR_UNITS}
         self.last: RotorResult | None = None
         m = model
         # ElastoDyn blade line mesh (root, element centres, tip) interpolated linearly in span onto the
@@ -63,7 +62,6 @@ class AeroElasticLoads:
         w = np.zeros((self.span_ad.size, span_ed.size))
         w[np.arange(self.span_ad.size), idx] = 1.0 - xi
         w[np.arange(self.span_ad.size), idx + 1] = xi
-        order = [0, 2, 1]  # parameters' mode order (F1, F2, E1) -> kanewt's (F1, E1, F2)
 
         def mesh(nodes: np.ndarray, tip: np.ndarray) -> np.ndarray:
             root = np.zeros(nodes.shape[:-1] + (1,))
@@ -71,8 +69,8 @@ class AeroElasticLoads:
 
         self.phi_ad = mesh(m.phi, m.phi_tip)
         self.psi_ad = mesh(m.psi, m.psi_tip)
-        self.dphi_ad = mesh(m.dphi, bp.dphi_tip[order])
-        self.dpsi_ad = mesh(m.dpsi, bp.dpsi_tip[order])
+        self.dphi_ad = mesh(m.dphi, bp.dphi_tip)
+        self.dpsi_ad = mesh(m.dpsi, bp.dpsi_tip)
         self.axred_ad = mesh(m.axred, m.axred_tip)
         self.load_map = LineToPointMap(self.span_ad, m.r_nodes, np.full(m.n_bn, m.dr))
 
@@ -116,12 +114,9 @@ class AeroElasticLoads:
     def outputs(self, t: float, q: np.ndarray, u: np.ndarray, kin: Kinematics, loads: Loads) -> dict[str, float]:
         res = self.last
         assert res is not None
-        out = {k: float(v) for k, v in res.rotor.items() if k in AERO_UNITS}
+        out = {k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS}
         out.update(res.node_channels((0,)))
-        gen_speed = abs(self.model.gbr) * u[I_GEAZ]
-        tq = loads.gen_torque
-        out["GenTq"] = tq * 1e-3
-        out["GenPwr"] = (0.0 if self.ctrl is None else self.ctrl.power(tq, gen_speed)) * 1e-3
+        out.update(generator_outputs(loads.gen_torque, abs(self.model.gbr) * u[I_GEAZ], self.ctrl))
         units = self._units
         return {k: v for k, v in out.items() if k in units}
 

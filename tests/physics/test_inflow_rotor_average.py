@@ -113,10 +113,10 @@ def test_reference_whole_record_with_elastic_kinematics(turb_8ms) -> None:
     AeroDyn's mesh mapping.  Leaving out the structural velocity (rms 0.13 m/s) or using the hub-point wind
     (rms 1.07 m/s) fails by more than 0.1 m/s."""
     from backends.kane_native.coupled import AeroElasticLoads
-    from backends.kane_native.model import DOF_NAMES
     from backends.kane_native.simulate import build
     from harness.spec import default_spec
     from harness.spec.cases import Case
+    from harness.spec.dofs import DOF_NAMES
 
     field, res = turb_8ms
     spec, case = default_spec(), Case(name="turb_8ms_vs")
