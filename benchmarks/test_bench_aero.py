@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import pytest
 
+from harness.physics.aero.bem import bem_solve
+from harness.physics.aero.bem_reference import bem_solve_reference
 from harness.physics.aero.from_spec import rotor_aero_from_spec
 from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry
 from harness.spec import default_spec
@@ -17,8 +19,11 @@ pytestmark = [pytest.mark.benchmark]
 
 
 def _rotor(backend: str) -> RotorAero:
-    """The embedded NREL 5MW rotor (the same numbers as the public AeroDyn deck)."""
-    return rotor_aero_from_spec(default_spec(), backend=backend)
+    """The embedded NREL 5MW rotor (the same numbers as the public AeroDyn deck), solved by the compiled
+    kernel (``"numba"``) or the numpy reference (``"numpy"``)."""
+    rot = rotor_aero_from_spec(default_spec())
+    rot.solver = {"numba": bem_solve, "numpy": bem_solve_reference}[backend]
+    return rot
 
 
 def _state(azimuth: float):

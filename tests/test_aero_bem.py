@@ -1,4 +1,5 @@
-"""BEM solver: Ning's guarantee, momentum-theory limits, Buhl continuity, AeroDyn rules, backends."""
+"""BEM solver: Ning's guarantee, momentum-theory limits, Buhl continuity, AeroDyn rules, and the compiled
+kernel (``bem_solve``) against the independent numpy reference (``bem_solve_reference``)."""
 
 from __future__ import annotations
 
@@ -11,18 +12,18 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 from test_aero_data import needs_shared, nrel5mw_polars, read_ad_blade
 
-from harness.physics.aero.bem import (
-    EPS_PHI,
-    BEMOptions,
-    Stations,
+from harness.physics.aero.bem import EPS_PHI, BEMOptions, Stations, bem_solve, low_tsr_weight
+from harness.physics.aero.bem_reference import (
     axial_induction,
-    bem_solve,
-    low_tsr_weight,
+    bem_solve_reference,
     residual,
     skew_correction,
     solve_phi,
 )
 from harness.physics.aero.polars import Polar, PolarSet
+
+#: the compiled solve and the numpy reference (same arguments and result)
+SOLVERS = {"numba": bem_solve, "numpy": bem_solve_reference}
 
 TIP, HUB = 63.0, 1.5
 
@@ -56,8 +57,8 @@ def test_every_station_converges_for_any_tsr_and_pitch(tsr: float, pitch_deg: fl
     vx = np.full(sta.chord.shape, 11.4)
     vy = vx * tsr * r / TIP
     theta = sta.twist + np.deg2rad(pitch_deg)
-    opts = BEMOptions(backend=backend)
-    sol = bem_solve(vx, vy, r, theta, sta, pol, opts, tsr=tsr)
+    opts = BEMOptions()
+    sol = SOLVERS[backend](vx, vy, r, theta, sta, pol, opts, tsr=tsr)
     for arr in (sol.phi_state, sol.phi, sol.a, sol.ap, sol.cx, sol.cy, sol.w):
         assert np.all(np.isfinite(arr))
     # every node has a valid BEM solution (hub/tip nodes: AeroDyn's fixed inductions, f = 0)
@@ -77,11 +78,11 @@ def test_no_loss_no_drag_matches_classic_momentum_theory(tsr: float, backend: st
     span = np.linspace(5.0, 60.0, 12)
     chord = np.full(span.size, 1.2)  # low solidity: lightly loaded annuli
     sta = Stations.from_blade(span, chord, np.full(span.size, 2.0), np.zeros(span.size, int), HUB, 3)
-    opts = BEMOptions(tip_loss=False, hub_loss=False, tan_ind=False, skew_correction=False, backend=backend)
+    opts = BEMOptions(tip_loss=False, hub_loss=False, tan_ind=False, skew_correction=False)
     r = HUB + span
     vx = np.full(sta.chord.shape, 10.0)
     vy = vx * tsr * r / TIP
-    sol = bem_solve(vx, vy, r, sta.twist, sta, pol, opts, tsr=tsr)
+    sol = SOLVERS[backend](vx, vy, r, sta.twist, sta, pol, opts, tsr=tsr)
     assert sol.valid.all() and np.all(sol.F == 1.0)
     phi = sol.phi_state
     cn = pol.lookup(0, phi - sta.twist)[0] * np.cos(phi)
@@ -139,13 +140,13 @@ def test_hub_and_tip_nodes_have_aerodyn_fixed_inductions(backend: str) -> None:
     r = HUB + blade["span"]
     vx = np.full(sta.chord.shape, 11.4)
     vy = 1.2671 * r * np.ones_like(vx)
-    sol = bem_solve(vx, vy, r, sta.twist, sta, pol, BEMOptions(backend=backend), chi0=0.0, tsr=7.0)
+    sol = SOLVERS[backend](vx, vy, r, sta.twist, sta, pol, BEMOptions(), chi0=0.0, tsr=7.0)
     for j in (0, 18):
         assert np.all(sol.a[:, j] == 1.0) and np.all(sol.ap[:, j] == 0.0)
         np.testing.assert_allclose(sol.phi[:, j], 0.0, atol=1e-15)  # atan2(Vx (1 - a), ...) = 0
         np.testing.assert_allclose(sol.alpha[:, j], -sta.twist[:, j], atol=1e-15)
     # with tip loss off the tip node is an ordinary BEM node
-    sol2 = bem_solve(vx, vy, r, sta.twist, sta, pol, BEMOptions(tip_loss=False, backend=backend), tsr=7.0)
+    sol2 = SOLVERS[backend](vx, vy, r, sta.twist, sta, pol, BEMOptions(tip_loss=False), tsr=7.0)
     assert 0.0 < sol2.a[0, 18] < 0.6
 
 
@@ -160,8 +161,8 @@ def test_warm_start_reuses_the_previous_phi_and_numba_agrees_with_numpy() -> Non
     theta = sta.twist + np.deg2rad(rng.uniform(-2, 8, sta.chord.shape))
     psi = rng.uniform(0, 2 * np.pi, (3, 1))
     kw = dict(chi0=np.deg2rad(8.0), psi_skew=psi, r_over_R=r / r[-1], tsr=7.0)
-    s_np = bem_solve(vx, vy, r, theta, sta, pol, BEMOptions(backend="numpy"), **kw)
-    s_nb = bem_solve(vx, vy, r, theta, sta, pol, BEMOptions(backend="numba"), **kw)
+    s_np = bem_solve_reference(vx, vy, r, theta, sta, pol, BEMOptions(), **kw)
+    s_nb = bem_solve(vx, vy, r, theta, sta, pol, BEMOptions(), **kw)
     for name in ("phi_state", "phi", "alpha", "a", "ap", "w", "cl", "cd", "cm", "cx", "cy"):
         np.testing.assert_allclose(getattr(s_nb, name), getattr(s_np, name), rtol=0, atol=1e-9, err_msg=name)
     assert (s_nb.valid == s_np.valid).all()
@@ -172,13 +173,13 @@ def test_warm_start_reuses_the_previous_phi_and_numba_agrees_with_numpy() -> Non
         theta,
         sta,
         pol,
-        BEMOptions(backend="numpy"),
+        BEMOptions(),
         phi_prev=s_np.phi_state,
         valid_prev=s_np.valid,
     )
     assert warm.n_eval == 1
     np.testing.assert_array_equal(warm.phi, s_np.phi_state)
-    cold = solve_phi(vx, vy, r, theta, sta, pol, BEMOptions(backend="numpy"))
+    cold = solve_phi(vx, vy, r, theta, sta, pol, BEMOptions())
     assert cold.n_eval > 3
 
 
@@ -188,11 +189,15 @@ def test_zero_velocity_special_cases_follow_aerodyn() -> None:
     vx = np.array([[5.0, 0.0, 5.0, 5.0]] * 3)
     vy = np.array([[10.0, 10.0, 0.0, -0.0005]] * 3)
     r = HUB + np.array([0.0, 10.0, 20.0, 30.0])
-    for backend in ("numpy", "numba"):
-        sol = solve_phi(vx, vy, r, 0.0, sta, pol, BEMOptions(backend=backend, tip_loss=False))
-        np.testing.assert_allclose(sol.phi[:, 1], 0.0)  # Vx = 0: phi = 0
-        np.testing.assert_allclose(sol.phi[:, 2:], np.pi / 2)  # Vy = 0: phi = +pi/2 for Vx > 0
+    for solve in SOLVERS.values():
+        sol = solve(vx, vy, r, 0.0, sta, pol, BEMOptions(tip_loss=False))
+        np.testing.assert_allclose(sol.phi_state[:, 1], 0.0)  # Vx = 0: phi = 0
+        np.testing.assert_allclose(sol.phi_state[:, 2:], np.pi / 2)  # Vy = 0: phi = +pi/2 for Vx > 0
         assert sol.valid.all()
+    sol = solve_phi(vx, vy, r, 0.0, sta, pol, BEMOptions(tip_loss=False))
+    np.testing.assert_allclose(sol.phi[:, 1], 0.0)
+    np.testing.assert_allclose(sol.phi[:, 2:], np.pi / 2)
+    assert sol.valid.all()
 
 
 def test_region_search_finds_propeller_brake_and_falls_back_to_geometric_phi() -> None:
@@ -203,9 +208,9 @@ def test_region_search_finds_propeller_brake_and_falls_back_to_geometric_phi() -
     r = HUB + np.array([10.0, 20.0])
     vx = np.full((3, 2), 10.0)
     vy = np.full((3, 2), 30.0)
-    for backend in ("numpy", "numba"):
-        opts = BEMOptions(backend=backend, tip_loss=False, hub_loss=False, skew_correction=False)
-        sol = bem_solve(vx, vy, r, 0.0, sta, pol, opts)
+    for solve in SOLVERS.values():
+        opts = BEMOptions(tip_loss=False, hub_loss=False, skew_correction=False)
+        sol = solve(vx, vy, r, 0.0, sta, pol, opts)
         ind = residual(sol.phi_state, vx, vy, r, 0.0, sta, pol, opts)
         for idx in np.ndindex(vx.shape):
             if sol.valid[idx]:
@@ -250,8 +255,8 @@ def test_arbitrary_inflow_never_raises_and_backends_agree(seed: int) -> None:
     vy = rng.uniform(-100.0, 100.0, sta.chord.shape)
     theta = np.deg2rad(rng.uniform(-30.0, 90.0, sta.chord.shape))
     kw = dict(chi0=0.3, psi_skew=rng.uniform(0, 2 * np.pi, (3, 1)), r_over_R=r / r[-1], tsr=5.0)
-    s_np = bem_solve(vx, vy, r, theta, sta, pol, BEMOptions(backend="numpy"), **kw)
-    s_nb = bem_solve(vx, vy, r, theta, sta, pol, BEMOptions(backend="numba"), **kw)
+    s_np = bem_solve_reference(vx, vy, r, theta, sta, pol, BEMOptions(), **kw)
+    s_nb = bem_solve(vx, vy, r, theta, sta, pol, BEMOptions(), **kw)
     for s in (s_np, s_nb):
         assert all(np.all(np.isfinite(getattr(s, n))) for n in ("phi", "a", "ap", "w", "cx", "cy", "cm"))
         assert np.all(np.abs(s.residual[s.valid]) < 1e-10)

@@ -9,18 +9,22 @@ import pytest
 
 from harness.errors import KanewtError
 from harness.physics.aero.bem import BEMOptions, Stations, bem_solve
+from harness.physics.aero.bem_reference import bem_solve_reference
 from harness.physics.aero.errors import AeroInputError
 from harness.physics.aero.polars import Polar, PolarSet
-from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry, transfer_line_loads
+from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry
+from harness.physics.mapping import MeshMappingError, transfer_line_loads
 
 SPAN = np.array([0.0, 5.0, 10.0, 20.0, 30.0])
 FULL = Polar(
     [-180.0, -10.0, 10.0, 180.0], [0.0, -1.0, 1.2, 0.0], [0.02, 0.02, 0.03, 0.02], [0.0, 0.0, -0.05, 0.0]
 )
 NARROW = Polar([-5.0, 0.0, 15.0], [-0.2, 0.4, 1.5], [0.01, 0.01, 0.05], [0.0, 0.0, 0.0])
+#: the compiled solve and the numpy reference (same arguments and result)
+SOLVERS = {"numba": bem_solve, "numpy": bem_solve_reference}
 
 
-def _rotor(polars=(FULL,), af=(0, 0, 0, 0, 0), chord=(2.0, 2.0, 1.8, 1.5, 1.0), backend="auto") -> RotorAero:
+def _rotor(polars=(FULL,), af=(0, 0, 0, 0, 0), chord=(2.0, 2.0, 1.8, 1.5, 1.0), backend="numba") -> RotorAero:
     return RotorAero(
         SPAN,
         chord,
@@ -28,8 +32,9 @@ def _rotor(polars=(FULL,), af=(0, 0, 0, 0, 0), chord=(2.0, 2.0, 1.8, 1.5, 1.0), 
         af,
         PolarSet(list(polars)),
         hub_radius=1.5,
-        options=BEMOptions(backend=backend),
+        options=BEMOptions(),
         out_nodes=(2, 4),
+        solver=SOLVERS[backend],
     )
 
 
@@ -66,7 +71,7 @@ def test_nan_velocity_names_the_node(backend: str) -> None:
     vx = np.full((3, 5), 8.0)
     vx[1, 2] = np.inf
     with pytest.raises(AeroInputError, match=r"blade 2, node 3, span 10 m: Vx is not finite"):
-        bem_solve(vx, 30.0, 1.5 + SPAN, 0.0, sta, PolarSet([FULL]), BEMOptions(backend=backend))
+        SOLVERS[backend](vx, 30.0, 1.5 + SPAN, 0.0, sta, PolarSet([FULL]), BEMOptions())
 
 
 def test_other_bad_inputs_are_reported() -> None:
@@ -82,9 +87,9 @@ def test_other_bad_inputs_are_reported() -> None:
         Stations.from_blade([0.0, 10.0, 10.0], [1.0] * 3, [0.0] * 3, [0] * 3, 1.5, 3)
     with pytest.raises(AeroInputError, match="reference height must be > 0"):
         SteadyWind(9.0, ref_height=0.0)
-    with pytest.raises(AeroInputError, match="backend must be"):
-        BEMOptions(backend="fortran")
-    with pytest.raises(AeroInputError, match="line loads contain NaN"):
+    with pytest.raises(AeroInputError, match="BEM tolerance must be > 0"):
+        BEMOptions(tol=0.0)
+    with pytest.raises(MeshMappingError, match="line loads contain NaN"):
         transfer_line_loads(SPAN, np.full((5, 3), np.nan), np.zeros((5, 3)), [5.0, 15.0])
-    with pytest.raises(AeroInputError, match="structural element lengths"):
+    with pytest.raises(MeshMappingError, match="structural element lengths"):
         transfer_line_loads(SPAN, np.zeros((5, 3)), np.zeros((5, 3)), [5.0, 15.0], struct_dr=[10.0, -1.0])

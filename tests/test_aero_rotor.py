@@ -8,24 +8,21 @@ import numpy as np
 import pytest
 from test_aero_data import RIGID_OUT, needs_shared, nrel5mw_polars, read_ad_blade, read_out
 
-from harness.physics.aero.bem import BEMOptions
-from harness.physics.aero.rotor import (
-    RotorAero,
-    RotorState,
-    SteadyWind,
-    lump_line_loads,
-    rigid_rotor_geometry,
-    transfer_line_loads,
-)
+from harness.physics.aero.bem import BEMOptions, bem_solve
+from harness.physics.aero.bem_reference import bem_solve_reference
+from harness.physics.aero.rotor import RotorAero, RotorState, SteadyWind, rigid_rotor_geometry
+from harness.physics.mapping import lump_line_loads, transfer_line_loads
 
 # ElastoDyn.dat of the NREL 5MW deck
 TIP, HUB, PRECONE, TILT, OVERHANG = 63.0, 1.5, -2.5, -5.0, -5.0191
 HUB_HEIGHT = 87.6 + 1.96256 + OVERHANG * np.sin(np.deg2rad(TILT))  # TowerHt + Twr2Shft + OverHang c1.z
 RPM, WIND = 12.1, 11.4
+#: the compiled solve and the numpy reference (same arguments and result)
+SOLVERS = {"numba": bem_solve, "numpy": bem_solve_reference}
 
 
 @functools.cache
-def _rotor(backend: str = "auto") -> RotorAero:
+def _rotor(backend: str = "numba") -> RotorAero:
     b = read_ad_blade()
     return RotorAero(
         b["span"],
@@ -34,7 +31,8 @@ def _rotor(backend: str = "auto") -> RotorAero:
         b["af"],
         nrel5mw_polars(),
         hub_radius=HUB,
-        options=BEMOptions(backend=backend),
+        options=BEMOptions(),
+        solver=SOLVERS[backend],
     )
 
 

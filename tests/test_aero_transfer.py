@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.physics.aero.rotor import lump_line_loads
-from harness.physics.mapping import LineToPointMap
+from harness.physics.mapping import LineToPointMap, lump_line_loads
 from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
 

@@ -33,17 +33,6 @@ from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 
-def interpolation_matrix(x_from: np.ndarray, x_to: np.ndarray) -> np.ndarray:
-    """Matrix W with ``W @ f(x_from) = `` the piecewise-linear interpolant at ``x_to`` (clamped)."""
-    idx = np.clip(np.searchsorted(x_from, x_to, side="right") - 1, 0, x_from.size - 2)
-    xi = np.clip((x_to - x_from[idx]) / (x_from[idx + 1] - x_from[idx]), 0.0, 1.0)
-    w = np.zeros((x_to.size, x_from.size))
-    rows = np.arange(x_to.size)
-    w[rows, idx] = 1.0 - xi
-    w[rows, idx + 1] = xi
-    return w
-
-
 def load_aero(spec: TurbineSpec, case: Case) -> tuple[Any, Any]:
     """The shared rotor aerodynamics and wind of ``case`` (``harness.physics.aero.from_spec``)."""
     try:
@@ -100,9 +89,10 @@ class StepLoads:
     def rotor_state(self, kin: Any) -> Any:
         """:class:`harness.physics.aero.RotorState` at AeroDyn's nodes from the blade line-mesh motion."""
         from harness.physics.aero.rotor import RotorState
+        from harness.physics.mapping import line2_interpolation_matrix
 
         if self._w is None:
-            self._w = interpolation_matrix(kin.span, self.span_ad)
+            self._w = line2_interpolation_matrix(kin.span, self.span_ad)
         w = self._w
         pos = np.einsum("jm,kmx->kjx", w, kin.positions)
         vel = np.einsum("jm,kmx->kjx", w, kin.velocities)

@@ -33,7 +33,7 @@ from harness.physics.aero.rotor import (
     WarmStart,
 )
 from harness.physics.controller.simple_vs import SimpleVSController
-from harness.physics.mapping import LineToPointMap
+from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
 from harness.results import Result
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
@@ -58,11 +58,7 @@ class AeroElasticLoads:
         # aerodynamic nodes: shapes, slopes and axial-shortening integrals at the aero nodes.
         bp = m.params.blade
         span_ed = np.concatenate([[0.0], m.r_nodes, [m.flex_l]])
-        idx = np.clip(np.searchsorted(span_ed, self.span_ad, side="right") - 1, 0, span_ed.size - 2)
-        xi = (self.span_ad - span_ed[idx]) / (span_ed[idx + 1] - span_ed[idx])
-        w = np.zeros((self.span_ad.size, span_ed.size))
-        w[np.arange(self.span_ad.size), idx] = 1.0 - xi
-        w[np.arange(self.span_ad.size), idx + 1] = xi
+        w = line2_interpolation_matrix(span_ed, self.span_ad)
         order = [0, 2, 1]  # parameters' mode order (F1, F2, E1) -> kanewt's (F1, E1, F2)
 
         def mesh(nodes: np.ndarray, tip: np.ndarray) -> np.ndarray:

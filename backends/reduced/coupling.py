@@ -25,21 +25,9 @@ from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
 from harness.physics.aero.channels import aero_output_units as output_units
 from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
 from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, SteadyWind, WarmStart
-from harness.physics.mapping import LineToPointMap
+from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
-
-
-def mesh_interpolation(span_nodes: np.ndarray, flex_length: float, span_query: np.ndarray) -> np.ndarray:
-    """Matrix ``W`` (Nq, N+2) of linear interpolation in span on the line mesh (root 0, ``span_nodes``,
-    tip ``flex_length``): values at ``span_query`` = ``W @ [0, values at nodes, tip value]``."""
-    mesh = np.concatenate([[0.0], span_nodes, [flex_length]])
-    idx = np.clip(np.searchsorted(mesh, span_query, side="right") - 1, 0, mesh.size - 2)
-    xi = (span_query - mesh[idx]) / (mesh[idx + 1] - mesh[idx])
-    w = np.zeros((span_query.size, mesh.size))
-    w[np.arange(span_query.size), idx] = 1.0 - xi
-    w[np.arange(span_query.size), idx + 1] = xi
-    return w
 
 
 class ReducedAero:
@@ -55,7 +43,7 @@ class ReducedAero:
         self.pitch = np.full(3, np.deg2rad(case.initial.BlPitch))
         bp = model.params.blade
         self.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
-        w = mesh_interpolation(bp.r_nodes, bp.flex_length, self.span_ad)
+        w = line2_interpolation_matrix(np.concatenate([[0.0], bp.r_nodes, [bp.flex_length]]), self.span_ad)
         self.flap_ad = w @ np.concatenate([[0.0], bp.phi[0], [bp.phi_tip[0]]])
         self.span_st = bp.r_nodes
         self.flap_st = bp.phi[0]

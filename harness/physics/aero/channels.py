@@ -1,9 +1,9 @@
-"""AeroDyn output channels and units produced by :class:`harness.physics.aero.rotor.RotorResult`, shared by every
-backend that writes them."""
+"""AeroDyn output channels and units produced by :class:`harness.physics.aero.rotor_outputs.RotorResult`,
+shared by every backend that writes them."""
 
 from __future__ import annotations
 
-from harness.physics.aero.rotor import AD_OUT_NODES
+from harness.physics.aero.rotor_outputs import AD_OUT_NODES
 
 #: Rotor channels (AeroDyn names and units).
 ROTOR_UNITS: dict[str, str] = {

@@ -6,28 +6,28 @@ import numpy as np
 
 from harness.physics.aero.bem import BEMOptions
 from harness.physics.aero.polars import Polar, PolarSet
-from harness.physics.aero.rotor import RotorAero, SteadyWind
+from harness.physics.aero.rotor import RotorAero
+from harness.physics.aero.wind import SteadyWind
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 
-def bem_options_from_spec(spec: TurbineSpec, backend: str = "auto") -> BEMOptions:
-    """AeroDyn switches of the spec (``[aero]``); the root-finder tolerance is at most 1e-10. ``backend``
-    selects the BEM implementation (``"auto"``, ``"numba"`` or the ``"numpy"`` reference)."""
+def bem_options_from_spec(spec: TurbineSpec) -> BEMOptions:
+    """AeroDyn switches of the spec (``[aero]``); the root-finder tolerance is at most 1e-10."""
     a = spec.aero
     return BEMOptions(tip_loss=a.TipLoss, hub_loss=a.HubLoss, tan_ind=a.TanInd, ai_drag=a.AIDrag,
                       ti_drag=a.TIDrag, skew_correction=a.Skew_Mod == 1, use_cm=a.UseBlCm,
-                      tol=min(a.IndToler, 1e-10), backend=backend)
+                      tol=min(a.IndToler, 1e-10))
 
 
-def rotor_aero_from_spec(spec: TurbineSpec, backend: str = "auto") -> RotorAero:
+def rotor_aero_from_spec(spec: TurbineSpec) -> RotorAero:
     """The AeroDyn-style BEM rotor of ``spec``: its 19 aerodynamic nodes, airfoils and air density."""
     ab = spec.aero_blade
     polars = PolarSet([Polar(af.alpha, af.cl, af.cd, af.cm, name=af.name) for af in spec.airfoils])
     return RotorAero(span=ab.BlSpn, chord=ab.BlChord, twist_deg=ab.BlTwist,
                      af_index=np.asarray(ab.BlAFID, dtype=int) - 1, polars=polars, hub_radius=spec.rotor.HubRad,
                      n_blades=spec.rotor.NumBl, rho=spec.environment.AirDens,
-                     options=bem_options_from_spec(spec, backend))
+                     options=bem_options_from_spec(spec))
 
 
 def wind_from_case(case: Case) -> SteadyWind:
