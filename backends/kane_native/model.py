@@ -10,7 +10,7 @@ Splitting every acceleration as ``a = sum_s v_s du_s/dt + a_t`` gives ``M(q) du/
     f_r  = sum_p v_r.(F_p - m_p g z2 - m_p a_t) + sum_b w_r.(M_b - I_b alpha_t - omega x I_b omega)
            - (K q + C u)_r + drivetrain, generator and yaw terms.
 
-The kinematics are ElastoDyn's (``design/elastodyn.md`` sections 2-5; ElastoDyn.f90 SetCoordSy,
+The kinematics are ElastoDyn's (ElastoDyn.f90 SetCoordSy,
 CalculatePositions, CalculateAngularPosVelPAcc, CalculateLinearVelPAcc at OpenFAST v5.0.0): the frame
 chain tower top b (SmllRotTrans of the tower-top slopes), nacelle d (yaw), shaft c (tilt), azimuth e,
 hub g, per-blade g', coned i, pitched j; twisted blade shape functions; axial shortening in the positions
@@ -89,7 +89,8 @@ class Loads:
 @dataclass
 class Kinematics:
     """Positions, partial velocities (``v*``, ``w*``: shape (..., 16, 3)), their velocity-dependent
-    derivative sums (``*_t``) and frames at one state. See ElastoDyn's naming in elastodyn.md section 5."""
+    derivative sums (``*_t``) and frames at one state, named as ElastoDyn.f90 names them (``RtHSdat``:
+    ``rO``, ``PLinVelEO``/``PLinVelES``, ``PAngVelEN``/``PAngVelEH``, ``LinAccESt``, ``AngAccEHt``, ...)."""
 
     q: np.ndarray
     u: np.ndarray
@@ -130,6 +131,15 @@ class Kinematics:
     alpha_n_t: np.ndarray
     alpha_h_t: np.ndarray
     alpha_g_t: np.ndarray
+
+
+def _fixed_in(v0: np.ndarray, v01: np.ndarray, w: np.ndarray, w1: np.ndarray, om: np.ndarray, r: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Point fixed in a rigid body at ``r`` from a parent point with partial velocities ``v0`` (and
+    derivatives ``v01``): ``v = v0 + w x r``, ``v1 = v01 + w1 x r + w x (omega x r)``."""
+    v = v0 + cross(w, r)
+    v1 = v01 + cross(w1, r) + cross(w, cross(om, r))
+    return v, v1
 
 
 class KaneModel:
@@ -217,10 +227,46 @@ class KaneModel:
         """Frames, positions, partial velocities and velocity-dependent accelerations at (q, u)."""
         q = np.asarray(q, dtype=float)
         u = np.asarray(u, dtype=float)
-        qfa, qss, ufa, uss = q[0:2], q[2:4], u[0:2], u[2:4]
-        # tower-top frame b: SmllRotTrans(ThetaSS, 0, ThetaFA)
-        th_fa = -float(self.dphi_fa_top @ qfa)
-        th_ss = float(self.dphi_ss_top @ qss)
+        b, (d1, d2, d3), (c1, c2, c3), (e1, e2, e3), fr_i, fr_j = self._frames(q)
+        j1, j2, j3 = fr_j[:, 0], fr_j[:, 1], fr_j[:, 2]
+        qb = q[I_BLADE0:].reshape(NB, 3)
+        ub = u[I_BLADE0:].reshape(NB, 3)
+        aq = np.einsum("abn,kb->kan", self.axred, qb)        # (3 blades, 3 modes, N)
+        au = np.einsum("abn,kb->kan", self.axred, ub)
+        # ---- positions
+        qfa, qss = q[0:2], q[2:4]
+        ax_top = qfa @ self.ax_fa_top @ qfa + qss @ self.ax_ss_top @ qss
+        r_o = (qfa.sum()) * A1 + (self.tower_ht - 0.5 * ax_top) * A2 + (qss.sum()) * A3
+        xn, yn, zn = self.nac_cm
+        r_ou = xn * d1 + zn * d2 - yn * d3
+        r_oq = self.twr2shft * d2 + self.overhang * c1
+        r_qc = self.hub_cm * e1
+        r_s0s, r_qs, tip_s0s = self._blade_positions(qb, aq, j1, j2, j3)
+        # ---- partial angular and linear velocities
+        w_b, w_n, w_h, w_g, w_n1, w_h1, w_g1 = self._angular_partials(u, d2, c1)
+        omega_n, omega_h, omega_g = u @ w_n, u @ w_h, u @ w_g
+        v_o, v_o1 = self._yaw_bearing_partials(q, u)
+        v_u, v_u1 = _fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_ou)
+        v_q, v_q1 = _fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_oq)
+        v_c, v_c1 = _fixed_in(v_q, v_q1, w_h, w_h1, omega_h, r_qc)
+        v_s, v_s1, w_m = self._blade_partials(ub, aq, au, j1, j2, j3, r_qs, v_q, v_q1, w_h, w_h1, omega_h)
+        r_t, v_t, v_t1 = self._tower_nodes(q, u)
+        return Kinematics(
+            q=q, u=u, b=b, d=np.array([d1, d2, d3]), c=np.array([c1, c2, c3]), e=np.array([e1, e2, e3]),
+            i=fr_i, j=fr_j, r_o=r_o, r_u=r_o + r_ou, r_q=r_o + r_oq, r_c=r_o + r_oq + r_qc,
+            r_s=r_o + r_oq + r_qs, r_qs=r_qs, r_s0s=r_s0s, r_t=r_t, tip_s0s=tip_s0s,
+            v_o=v_o, v_u=v_u, v_q=v_q, v_c=v_c, v_s=v_s, v_t=v_t, w_b=w_b, w_n=w_n, w_h=w_h, w_g=w_g, w_m=w_m,
+            omega_n=omega_n, omega_h=omega_h, omega_g=omega_g,
+            a_o_t=u @ v_o1, a_u_t=u @ v_u1, a_c_t=u @ v_c1, a_s_t=np.einsum("s,knsx->knx", u, v_s1),
+            a_t_t=np.einsum("s,nsx->nx", u, v_t1), alpha_n_t=u @ w_n1, alpha_h_t=u @ w_h1, alpha_g_t=u @ w_g1,
+        )
+
+    def _frames(self, q: np.ndarray) -> tuple:
+        """``SetCoordSy``: tower top ``b`` = SmllRotTrans(ThetaSS, 0, ThetaFA), nacelle ``(d1, d2, d3)`` (yaw
+        about b2), shaft ``(c1, c2, c3)`` (tilt), azimuth ``(e1, e2, e3)``, and per blade (axis 0) the coned
+        frames ``i`` and pitched frames ``j`` (3 blades, 3 rows, 3)."""
+        th_fa = -float(self.dphi_fa_top @ q[0:2])
+        th_ss = float(self.dphi_ss_top @ q[2:4])
         b = smll_rot_trans(th_ss, 0.0, th_fa)
         b1, b2, b3 = b
         cy, sy = np.cos(q[I_YAW]), np.sin(q[I_YAW])
@@ -229,7 +275,6 @@ class KaneModel:
         psi = q[I_GEAZ] + q[I_DRTR]
         cp_, sp_ = np.cos(psi), np.sin(psi)
         e1, e2, e3 = c1, cp_ * c2 + sp_ * c3, -sp_ * c2 + cp_ * c3
-        # per-blade frames (blade axis 0)
         g2p = self.caz[:, None] * e2 + self.saz[:, None] * e3
         g3p = -self.saz[:, None] * e2 + self.caz[:, None] * e3
         cb, sb = self.cb[:, None], self.sb[:, None]
@@ -238,22 +283,16 @@ class KaneModel:
         i3 = sb * e1 + cb * g3p
         cpt, spt = np.cos(self.pitch), np.sin(self.pitch)
         j1, j2, j3 = cpt * i1 - spt * i2, spt * i1 + cpt * i2, i3
-        fr_i = np.stack([i1, i2, i3], axis=1)
-        fr_j = np.stack([j1, j2, j3], axis=1)
+        return b, (d1, d2, d3), (c1, c2, c3), (e1, e2, e3), np.stack([i1, i2, i3], axis=1), \
+            np.stack([j1, j2, j3], axis=1)
 
-        # ---- positions
-        ax_top = qfa @ self.ax_fa_top @ qfa + qss @ self.ax_ss_top @ qss
-        r_o = (qfa.sum()) * A1 + (self.tower_ht - 0.5 * ax_top) * A2 + (qss.sum()) * A3
-        xn, yn, zn = self.nac_cm
-        r_ou = xn * d1 + zn * d2 - yn * d3
-        r_oq = self.twr2shft * d2 + self.overhang * c1
-        r_qc = self.hub_cm * e1
-        qb = q[I_BLADE0:].reshape(NB, 3)
-        ub = u[I_BLADE0:].reshape(NB, 3)
+    def _blade_positions(self, qb: np.ndarray, aq: np.ndarray, j1: np.ndarray, j2: np.ndarray, j3: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Blade nodes from the root ``r_s0s = (q.Phi) j1 + (q.Psi) j2 + (r - q^T A q / 2) j3`` and from the
+        apex ``r_qs`` (3, N, 3), and the tips from the root (3, 3), for blade coordinates ``qb`` (3, 3) and
+        ``aq = A q`` (3 blades, 3 modes, N)."""
         dx = qb @ self.phi                                   # (3, N)
         dy = qb @ self.psi
-        aq = np.einsum("abn,kb->kan", self.axred, qb)        # (3 blades, 3 modes, N)
-        au = np.einsum("abn,kb->kan", self.axred, ub)
         ax = 0.5 * np.einsum("kan,ka->kn", aq, qb)
         r_s0s = dx[..., None] * j1[:, None] + dy[..., None] * j2[:, None] + \
             (self.r_nodes[None] - ax)[..., None] * j3[:, None]
@@ -261,11 +300,13 @@ class KaneModel:
         tip_ax = 0.5 * np.einsum("ka,ab,kb->k", qb, self.axred_tip, qb)
         tip_s0s = (qb @ self.phi_tip)[:, None] * j1 + (qb @ self.psi_tip)[:, None] * j2 + \
             (self.flex_l - tip_ax)[:, None] * j3
-        axt = 0.5 * (np.einsum("a,abn,b->n", qfa, self.ax_fa, qfa) + np.einsum("a,abn,b->n", qss, self.ax_ss, qss))
-        r_t = np.outer(qfa @ self.phi_fa, A1) + np.outer(self.tower_bs + self.h_nodes - axt, A2) + \
-            np.outer(qss @ self.phi_ss, A3)
+        return r_s0s, r_qs, tip_s0s
 
-        # ---- partial angular velocities and their derivatives
+    def _angular_partials(self, u: np.ndarray, d2: np.ndarray, c1: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Partial angular velocities (16, 3) of the tower top ``w_b`` (slopes), nacelle ``w_n`` (+ yaw about
+        d2), hub ``w_h`` (+ GeAz and DrTr about c1), generator ``w_g`` (+ gbr c1 for GeAz) and the
+        derivatives ``w_n1``, ``w_h1``, ``w_g1`` (``P(I, 1) = omega_parent x P(I, 0)``, ElastoDyn
+        PAngVelEN, PAngVelEH)."""
         w_b = np.zeros((NDOF, 3))
         w_b[I_TFA1] = -self.dphi_fa_top[0] * A3
         w_b[I_TFA2] = -self.dphi_fa_top[1] * A3
@@ -280,36 +321,35 @@ class KaneModel:
         w_h = w_n.copy()
         w_h[I_GEAZ] = c1
         w_h[I_DRTR] = c1
-        omega_h = u @ w_h
         w_h1 = w_n1.copy()
         w_h1[I_GEAZ] = w_h1[I_DRTR] = cross(omega_n, c1)
         w_g = w_n.copy()
         w_g[I_GEAZ] = self.gbr * c1
-        omega_g = u @ w_g
         w_g1 = w_n1.copy()
         w_g1[I_GEAZ] = self.gbr * w_h1[I_GEAZ]
+        return w_b, w_n, w_h, w_g, w_n1, w_h1, w_g1
 
-        # ---- partial linear velocities
+    def _yaw_bearing_partials(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Partial velocities of the yaw bearing O, ``v_o = a_mode - (A_top q)_m a2`` (tower DOFs), and their
+        derivatives ``v_o1 = -(A_top u)_m a2`` (16, 3)."""
         v_o = np.zeros((NDOF, 3))
         v_o1 = np.zeros((NDOF, 3))
-        afa, ass = self.ax_fa_top @ qfa, self.ax_ss_top @ qss
-        afa_d, ass_d = self.ax_fa_top @ ufa, self.ax_ss_top @ uss
+        afa, ass = self.ax_fa_top @ q[0:2], self.ax_ss_top @ q[2:4]
+        afa_d, ass_d = self.ax_fa_top @ u[0:2], self.ax_ss_top @ u[2:4]
         for m in range(2):
             v_o[m] = A1 - afa[m] * A2
             v_o[2 + m] = A3 - ass[m] * A2
             v_o1[m] = -afa_d[m] * A2
             v_o1[2 + m] = -ass_d[m] * A2
+        return v_o, v_o1
 
-        def fixed_in(v0, v01, w, w1, om, r):
-            v = v0 + cross(w, r)
-            v1 = v01 + cross(w1, r) + cross(w, cross(om, r))
-            return v, v1
-
-        v_u, v_u1 = fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_ou)
-        v_q, v_q1 = fixed_in(v_o, v_o1, w_n, w_n1, omega_n, r_oq)
-        v_c, v_c1 = fixed_in(v_q, v_q1, w_h, w_h1, omega_h, r_qc)
-
-        # blade nodes
+    def _blade_partials(self, ub: np.ndarray, aq: np.ndarray, au: np.ndarray, j1: np.ndarray, j2: np.ndarray,
+                        j3: np.ndarray, r_qs: np.ndarray, v_q: np.ndarray, v_q1: np.ndarray, w_h: np.ndarray,
+                        w_h1: np.ndarray, omega_h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Blade-node partial velocities ``v_s``, their derivatives ``v_s1`` and the element partial angular
+        velocities ``w_m`` (3, N, 16, 3): own-blade DOFs ``Phi j1 + Psi j2 - (A q) j3`` (derivative
+        ``omega_H x v - (A u) j3``) and ``-Psi' j1 + Phi' j2``; hub-chain DOFs ``v_Q + w_H x r_QS`` and
+        ``w_H``."""
         nbn = self.n_bn
         v_s = np.zeros((NB, nbn, NDOF, 3))
         v_s1 = np.zeros((NB, nbn, NDOF, 3))
@@ -330,8 +370,15 @@ class KaneModel:
         v_s[:, :, hub] = v_q[None, None, hub] + cross(w_h[None, None, hub], r)
         vel_r = (v_rel + cross(omega_h[None, None], r_qs))[:, :, None, :]
         v_s1[:, :, hub] = v_q1[None, None, hub] + cross(w_h1[None, None, hub], r) + cross(w_h[None, None, hub], vel_r)
+        return v_s, v_s1, w_m
 
-        # tower nodes
+    def _tower_nodes(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tower node positions ``r_t`` (NT, 3) (mode shapes along a1/a3, height minus ``q^T A q / 2``),
+        partial velocities ``v_t`` and their derivatives ``v_t1`` (NT, 16, 3)."""
+        qfa, qss, ufa, uss = q[0:2], q[2:4], u[0:2], u[2:4]
+        axt = 0.5 * (np.einsum("a,abn,b->n", qfa, self.ax_fa, qfa) + np.einsum("a,abn,b->n", qss, self.ax_ss, qss))
+        r_t = np.outer(qfa @ self.phi_fa, A1) + np.outer(self.tower_bs + self.h_nodes - axt, A2) + \
+            np.outer(qss @ self.phi_ss, A3)
         ntn = self.n_tn
         v_t = np.zeros((ntn, NDOF, 3))
         v_t1 = np.zeros((ntn, NDOF, 3))
@@ -344,16 +391,7 @@ class KaneModel:
             v_t[:, 2 + m] = np.outer(self.phi_ss[m], A3) - np.outer(ass_n[m], A2)
             v_t1[:, m] = -np.outer(afa_nd[m], A2)
             v_t1[:, 2 + m] = -np.outer(ass_nd[m], A2)
-
-        return Kinematics(
-            q=q, u=u, b=b, d=np.array([d1, d2, d3]), c=np.array([c1, c2, c3]), e=np.array([e1, e2, e3]),
-            i=fr_i, j=fr_j, r_o=r_o, r_u=r_o + r_ou, r_q=r_o + r_oq, r_c=r_o + r_oq + r_qc,
-            r_s=r_o + r_oq + r_qs, r_qs=r_qs, r_s0s=r_s0s, r_t=r_t, tip_s0s=tip_s0s,
-            v_o=v_o, v_u=v_u, v_q=v_q, v_c=v_c, v_s=v_s, v_t=v_t, w_b=w_b, w_n=w_n, w_h=w_h, w_g=w_g, w_m=w_m,
-            omega_n=omega_n, omega_h=omega_h, omega_g=omega_g,
-            a_o_t=u @ v_o1, a_u_t=u @ v_u1, a_c_t=u @ v_c1, a_s_t=np.einsum("s,knsx->knx", u, v_s1),
-            a_t_t=np.einsum("s,nsx->nx", u, v_t1), alpha_n_t=u @ w_n1, alpha_h_t=u @ w_h1, alpha_g_t=u @ w_g1,
-        )
+        return r_t, v_t, v_t1
 
     # -------------------------------------------------------------------------------------- assembly
     def assemble(self, kin: Kinematics, loads: Loads | None = None) -> tuple[np.ndarray, np.ndarray]:

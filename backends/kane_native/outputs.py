@@ -1,5 +1,6 @@
-"""Output channels of kane_native with OpenFAST names, units and signs (ElastoDyn ``ED_CalcOutput``,
-ElastoDyn.f90:841-1500; ``design/elastodyn.md`` section 10).
+"""Output channels of kane_native with OpenFAST names, units and signs (ElastoDyn.f90 ``ED_CalcOutput``,
+lines 841-1500 at OpenFAST v5.0.0: tip deflections, tower-top displacements, blade-root, rotor,
+yaw-bearing and tower-base loads).
 
 Loads are those the part above a cut applies to the part below: external + gravity - inertia, with
 accelerations from the fresh derivative at the output time (as ED_CalcOutput does); kN and kN m.
@@ -52,11 +53,15 @@ def _rigid_torque(inertia: float, axis: np.ndarray, alpha: np.ndarray, omega: np
 def structural_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Loads | None
                        ) -> dict[str, float]:
     """All structural channels at one time from the state, its kinematics and accelerations."""
+    out = _motion_outputs(model, kin)
+    out.update(_load_outputs(model, kin, udot, loads or Loads()))
+    return out
+
+
+def _motion_outputs(model: KaneModel, kin: Kinematics) -> dict[str, float]:
+    """Deflections (m), angles (deg), speeds (rpm) and the DOF values ``Q_*``, ``QD_*``."""
     q, u = kin.q, kin.u
-    loads = loads or Loads()
-    g = model.gravity * A2
     out: dict[str, float] = {}
-    # ---- motions
     for k in range(NB):
         tip = kin.tip_s0s[k] - model.flex_l * kin.j[k, 2]
         out[f"OoPDefl{k + 1}"] = float(tip @ kin.i[k, 0])
@@ -79,8 +84,15 @@ def structural_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, load
     for n, d in enumerate(DOF_NAMES):
         out[f"Q_{d}"] = float(q[n])
         out[f"QD_{d}"] = float(u[n])
+    return out
 
-    # ---- loads (external + gravity - inertia of everything above each cut)
+
+def _load_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Loads) -> dict[str, float]:
+    """Blade-root, rotor, yaw-bearing and tower-base loads (kN, kN m): external + gravity - inertia of
+    everything above each cut."""
+    g = model.gravity * A2
+    kilo = 1e-3
+    out: dict[str, float] = {}
     dr = model.dr
     a_s = kin.a_s_t + np.einsum("knsx,s->knx", kin.v_s, udot)
     fb = -model.m_bn[None, :, None] * (g + a_s)
@@ -94,7 +106,6 @@ def structural_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, load
     mom_root = cross(kin.r_s0s[0], fb[0]).sum(axis=0) + mb[0].sum(axis=0)
     i1, i2, i3 = kin.i[0]
     j1, j2 = kin.j[0, 0], kin.j[0, 1]
-    kilo = 1e-3
     out["RootFxc1"], out["RootFyc1"], out["RootFzc1"] = (float(frc_root @ v) * kilo for v in (i1, i2, i3))
     out["RootMxc1"], out["RootMyc1"], out["RootMzc1"] = (float(mom_root @ v) * kilo for v in (i1, i2, i3))
     out["RootMxb1"], out["RootMyb1"] = float(mom_root @ j1) * kilo, float(mom_root @ j2) * kilo
@@ -108,7 +119,17 @@ def structural_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, load
     e1 = kin.e[0]
     out["RotThrust"] = out["LSShftFxa"] = float(frc_rot @ e1) * kilo
     out["RotTorq"] = float(mom_rot @ e1) * kilo
-    # everything above the yaw bearing, about the tower top O
+    out.update(_tower_outputs(model, kin, udot, loads, frc_rot, mom_rot))
+    return out
+
+
+def _tower_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Loads, frc_rot: np.ndarray,
+                   mom_rot: np.ndarray) -> dict[str, float]:
+    """Yaw-bearing loads (everything above it, about the tower top O) and tower-base loads (kN, kN m) from
+    the rotor's force ``frc_rot`` and moment ``mom_rot`` about the apex."""
+    g = model.gravity * A2
+    kilo = 1e-3
+    out: dict[str, float] = {}
     alpha_n = kin.alpha_n_t + udot @ kin.w_n
     alpha_g = kin.alpha_g_t + udot @ kin.w_g
     a_u = kin.a_u_t + udot @ kin.v_u
