@@ -2,7 +2,8 @@
 
 ElastoDyn stores every 3-vector in the inertial triad ``(z1, z2, z3) = (x_i, z_i, -y_i)`` (downwind, up,
 minus lateral); it is right-handed (``z1 x z2 = z3``). kane_native uses the same basis internally so the
-formulas of ``design/elastodyn.md`` apply literally; :func:`to_iec` converts for outputs and aerodynamics.
+formulas of ElastoDyn.f90 (``SetCoordSy``, ``CalculatePositions``, ...) apply literally; :func:`to_iec`
+converts for outputs and aerodynamics.
 """
 
 from __future__ import annotations

@@ -89,6 +89,7 @@ __all__ = [
     "bem_solve",
     "check_node_inputs",
     "node_where",
+    "polar_coverage_error",
 ]
 
 FloatArray = NDArray[np.float64]
