@@ -114,7 +114,7 @@ def _lookup(alpha: float, base: int, pol: PolarTable, q: int) -> float:
     return pol.coef[row, q] + pol.coef[row, q + 3] * (a - pol.grid[m])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _axial_induction(k: float, F: float, momentum: bool) -> tuple[float, bool]:
     """``inductionFactors0`` axial part: ``(a, valid)`` from k (Buhl above k = 2/3; brake a = k/(k-1))."""
     if not momentum:
@@ -130,7 +130,7 @@ def _axial_induction(k: float, F: float, momentum: bool) -> tuple[float, bool]:
     return (g1 - math.sqrt(abs(g2))) / g3, k >= -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _tangential_induction(sphi: float, cphi: float, cy: float, F: float, nd: Node) -> tuple[float, float]:
     """``inductionFactors0`` tangential part with ``TanInd``: ``(k', a')``."""
     if cphi == 0.0:
@@ -301,7 +301,7 @@ def _solve_node(phi_in: float, valid_in: bool, nd: Node, pol: PolarTable, sw: Sw
     return math.atan2(nd.vx, nd.vy), False, n_eval, True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _node(nodes: np.ndarray, j: int, base: int, n_blades: float, sw: Switches) -> Node:
     """The residual constants of node ``j``."""
     vx = nodes[NODE_VX, j]
@@ -315,7 +315,7 @@ def _node(nodes: np.ndarray, j: int, base: int, n_blades: float, sw: Switches) -
     return Node(vx, vy, vxy, nodes[NODE_THETA, j], sigma, tip, hub, fixed, special, base)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _skewed_wake(a: float, chi0: float, skew_factor: float, r_over_r: float, psi: float) -> float:
     """``ApplySkewedWakeCorrection`` (Pitt/Peters): a (1 + K tan(chi/2) (r/R) sin(psi)),
     chi = (0.6 a + 1) chi0, tan(chi/2) -> sign(chi) beyond |chi| = pi/2."""
@@ -324,7 +324,7 @@ def _skewed_wake(a: float, chi0: float, skew_factor: float, r_over_r: float, psi
     return a * (1.0 + skew_factor * th * r_over_r * math.sin(psi))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _finish_node(nodes: np.ndarray, j: int, phs: float, val: bool, nd: Node, pol: PolarTable, sw: Switches,
                  params: np.ndarray, use_cm: bool, out: np.ndarray) -> bool:
     """Inductions at the solution (zeroed if invalid, else limited), skew correction, low-TSR fade, final
