@@ -23,15 +23,19 @@ from harness.spec.cases import (
 
 # The defaults documented in harness/spec/cases.py (and README), written out independently of the code.
 DOCUMENTED_DEFAULTS: dict[str, Any] = {
-    "wind": {"speed": 11.4, "shear_exp": 0.0, "direction_deg": 0.0},
+    "wind": {"type": "steady", "speed": 11.4, "shear_exp": 0.0, "direction_deg": 0.0, "ref_height": None},
     "aero": {"enabled": True},
     "dofs": dict.fromkeys(DOF_FLAGS, True),
     "initial": {"OoPDefl": 0.0, "IPDefl": 0.0, "TTDspFA": 0.0, "TTDspSS": 0.0, "BlPitch": 0.0, "Azimuth": 0.0,
                 "NacYaw": 0.0, "RotSpeed": 12.1},
-    "control": {"VSContrl": 1},
+    "control": {"VSContrl": 1, "PCMode": 0},
     "sim": {"tmax": 100.0, "dt": 0.005, "dt_out": 0.01},
     "gravity": 9.80665,
+    "outputs": {"blade_nodes": [], "tower_nodes": [], "channels": []},
 }
+#: What the built-in case files add to the shared case.json files, which predate these keys: the output nodes
+#: of the references (AeroDyn BlOutNd of rated_steady's deck) and, with wind, the references' RefHt.
+BUILTIN_ADDITIONS: dict[str, Any] = {"outputs": {"blade_nodes": [3, 5, 7, 9, 11, 13, 15, 17, 18]}}
 
 
 def with_defaults(doc: dict[str, Any]) -> dict[str, Any]:
@@ -61,6 +65,9 @@ def test_builtin_names() -> None:
 def test_builtin_equals_shared_case_json(shared_dir: Path, reference_case: str) -> None:
     """Built-in case == shared/reference/openfast/<case>/case.json, including every defaulted key."""
     doc = json.loads((shared_dir / "reference" / "openfast" / reference_case / "case.json").read_text())
+    doc.update(copy.deepcopy(BUILTIN_ADDITIONS))
+    if "wind" in doc:
+        doc["wind"]["ref_height"] = 90.0
     builtin = get_case(reference_case)
     assert builtin == case_from_dict(doc, "case.json")
     assert builtin.to_dict() == with_defaults(doc)
@@ -92,7 +99,8 @@ def test_with_sim_changes_only_sim() -> None:
     ({"name": "x", "dofs": {"PitchDOF": True}}, "dofs.PitchDOF"),
     ({"name": "x", "initial": {"RotSpeed": 12.1, "GenSpeed": 1173.7}}, "initial.GenSpeed"),
     ({"name": "x", "sim": {"t_max": 10}}, "sim.t_max"),
-    ({"name": "x", "control": {"PCMode": 0}}, "control.PCMode"),
+    ({"name": "x", "control": {"PCmode": 0}}, "control.PCmode"),
+    ({"name": "x", "outputs": {"BlOutNd": [1]}}, "outputs.BlOutNd"),
 ])
 def test_unknown_key_is_named(doc: dict[str, Any], key: str) -> None:
     with pytest.raises(CaseError, match=rf"unknown key\(s\) {key}; allowed: "):
@@ -121,8 +129,9 @@ def test_out_of_range_is_named(doc: dict[str, Any], key: str, value: float) -> N
     ({"wind": {"speed": float("nan")}}, r"'wind\.speed' must be a finite number, found nan"),
     ({"dofs": {"GenDOF": 0}}, r"'dofs\.GenDOF' must be true or false, found 0"),
     ({"aero": {"enabled": "yes"}}, r"'aero\.enabled' must be true or false, found 'yes'"),
-    ({"control": {"VSContrl": 2}}, r"'control\.VSContrl' must be 0 or 1, found 2"),
-    ({"control": {"VSContrl": True}}, r"'control\.VSContrl' must be 0 or 1, found True"),
+    ({"control": {"VSContrl": 2}}, r"'control\.VSContrl' must be 0 or 1 or 5 \(0 no generator torque, .*found 2"),
+    ({"control": {"VSContrl": True}}, r"'control\.VSContrl' must be 0 or 1 or 5 .*, found True"),
+    ({"control": {"PCMode": 3}}, r"'control\.PCMode' must be 0 or 5 \(0 pitch held, 5 Bladed-style DLL\), found 3"),
     ({"wind": 11.4}, r"'wind' must be a table, found 11\.4"),
     ({"sim": {"dt": 0.005, "dt_out": 0.0125}}, r"'sim\.dt_out' \(0\.0125\) must be a positive multiple of "
                                                r"'sim\.dt' \(0\.005\)"),

@@ -93,7 +93,8 @@ EDITS = [
      "PCMode = 0 (no pitch control)", "3"),
     ("unsteady airfoil aerodynamics switched on", "AeroDyn.dat", "0 UA_Mod", "4 UA_Mod",
      "UA_Mod = 0 (no unsteady aerodynamics)", "4"),
-    ("unsteady wind", "InflowWind.dat", "1 WindType", "2 WindType", "WindType = 1 (steady wind)", "2"),
+    ("wind type not modelled", "InflowWind.dat", "1 WindType", "4 WindType",
+     "WindType = 1 (steady wind), 2 (uniform wind file) or 3 (TurbSim full field)", "4"),
 ]
 
 

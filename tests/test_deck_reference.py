@@ -59,6 +59,10 @@ def test_completed_reference_deck_gives_the_builtin_case(reference_deck: Callabl
         # which nothing reads when aero is off.
         assert not got.aero_enabled and got.wind.speed == 0.0
         got = dataclasses.replace(got, wind=want.wind)
+        # The free-decay decks' AeroDyn files (never run: CompAero = 0) list output nodes 1-9; the built-in cases
+        # keep the nodes of the cases with aerodynamics.
+        assert got.outputs.blade_nodes == tuple(range(1, 10))
+        got = dataclasses.replace(got, outputs=want.outputs)
     assert dataclasses.replace(got, name=case) == want
 
 

@@ -121,10 +121,15 @@ def _case_fields(vt: dict[str, Any]) -> dict[str, Any]:
     out["case.initial.BlPitch"] = ed["BlPitch1"]
     ifw = vt.get("InflowWind") or {}
     if fst["CompInflow"] == 1:
-        out.update({"case.wind.speed": ifw["HWindSpeed"], "case.wind.shear_exp": ifw["PLExp"],
-                    "case.wind.direction_deg": ifw["PropagationDir"]})
+        out["case.wind.direction_deg"] = ifw["PropagationDir"]
+        if ifw["WindType"] == 1:
+            out.update({"case.wind.speed": ifw["HWindSpeed"], "case.wind.shear_exp": ifw["PLExp"],
+                        "case.wind.ref_height": ifw["RefHt"]})
+        elif ifw["WindType"] == 2:
+            out.update({"case.wind.ref_height": ifw["RefHt_Uni"], "case.wind.ref_length": ifw["RefLength"]})
     out["case.aero_enabled"] = fst["CompAero"] == 2
     out["case.vscontrl"] = srv["VSContrl"] if fst["CompServo"] == 1 else 0
+    out["case.pcmode"] = srv["PCMode"] if fst["CompServo"] == 1 else 0
     out["case.sim.tmax"] = fst["TMax"]
     out["case.sim.dt"] = _default(ed["DT"], fst["DT"])
     out["case.sim.dt_out"] = fst["DT_Out"]
@@ -168,7 +173,8 @@ def crosscheck(fst: str | os.PathLike[str], rtol: float = 1e-12) -> list[str]:
     mine.update({f"case.dofs.{k}": v for k, v in case.dofs.items()})
     mine.update({f"case.initial.{k}": getattr(case.initial, k) for k in vars(case.initial)})
     mine.update({f"case.wind.{k}": getattr(case.wind, k) for k in vars(case.wind)})
-    mine.update({"case.aero_enabled": case.aero_enabled, "case.vscontrl": case.vscontrl, "case.gravity": case.gravity,
+    mine.update({"case.aero_enabled": case.aero_enabled, "case.vscontrl": case.vscontrl,
+                 "case.pcmode": case.control.PCMode, "case.gravity": case.gravity,
                  "case.sim.tmax": case.sim.tmax, "case.sim.dt": case.sim.dt, "case.sim.dt_out": case.sim.dt_out})
     theirs = openfast_io_fields(fst)
     aero_off = not case.aero_enabled

@@ -14,12 +14,18 @@ runs exactly the model kanewt's case describes:
   ``TIDrag``, ``IndToler``, ``Skew_Mod`` and ``UseBlCm`` from the spec, Pitt/Peters redistribution, no
   skew momentum correction, no DBEMT, no unsteady aerodynamics (``UA_Mod = 0``, ``AoA34 = False``), no
   tower influence or drag, one polar table per airfoil (``AFTabMod = 1``) interpolated linearly;
-* InflowWind: steady power-law wind (``WindType = 1``) about 90 m (kanewt's shear law,
-  :data:`harness.physics.aero.rotor.SteadyWind`), or a wind file (:class:`WindFile`);
-* ServoDyn: ``VSContrl`` from the case (simple VS law or none), the yaw spring/damper about ``YawNeut``
-  (``YCMode = 0``), no pitch control (``PCMode = 0``) with ``PitNeut = BlPitch`` because ServoDyn, not
-  ElastoDyn, then holds the pitch (ServoDyn.f90, Pitch_CalcOutput), or a Bladed-style DLL
-  (:class:`DllController`).
+* InflowWind: the case's ``[wind]``: steady power-law wind (``WindType = 1``) about the case's reference
+  height (``Wind.reference_height``, the hub height by default), a uniform wind file (``WindType = 2``) or a
+  TurbSim file (``WindType = 3``), or a :class:`WindFile` given explicitly; the wind-output point
+  ``Wind1Vel*`` at (0, 0, reference height), for a TurbSim file the file's hub height;
+* AeroDyn outputs: ``BlOutNd``/``TwOutNd`` from the case's ``[outputs]``; AeroDyn ignores its tower table
+  without tower influence, drag or MHK (AeroDyn.f90, SetParameters: ``p%NumTwrNds = 0``) but checks
+  ``TwOutNd <= NumTwrNds`` (ValidateInputData), so ``max(tower_nodes)`` nodes are written, evenly along the
+  ElastoDyn tower, with zero diameter and coefficients (no tower aerodynamics);
+* ServoDyn: ``VSContrl`` and ``PCMode`` from the case (simple VS law, none, or the Bladed-style DLL with the
+  case's BLADED INTERFACE values, or a :class:`DllController` given explicitly), the yaw spring/damper about
+  ``YawNeut`` (``YCMode = 0``), ``PitNeut = BlPitch`` because with ``PCMode = 0`` ServoDyn, not ElastoDyn,
+  holds the pitch (ServoDyn.f90, Pitch_CalcOutput).
 
 Times at which a disabled manoeuvre would start (``TPitManS``, ``TYawManS``, ``THSSBrDp``, ...) are set
 beyond ``TMax``.
@@ -27,6 +33,7 @@ beyond ``TMax``.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -62,6 +69,15 @@ class WindFile:
     ref_length: float | None = None
 
 
+def wind_file_of(spec: TurbineSpec, case: Case) -> WindFile | None:
+    """The case's wind file (None for steady wind)."""
+    w = case.wind
+    if w.type == "steady" or w.path is None:
+        return None
+    ref = w.reference_height(spec)
+    return WindFile(w.type, w.path, REF_HEIGHT if ref is None else ref, w.ref_length)  # type: ignore[arg-type]
+
+
 @dataclass(frozen=True)
 class DllController:
     """A Bladed-style controller library (ServoDyn ``PCMode = VSContrl = 5``, e.g. ROSCO's ``libdiscon.so``).
@@ -73,6 +89,26 @@ class DllController:
     infile: Path
     proc_name: str = "DISCON"
     individual_pitch: bool = False
+    dll_dt: float | None = None
+    ramp: bool = False
+    bp_cutoff: float = NEVER
+    nac_yaw_north: float = 0.0
+
+
+def dll_of(case: Case) -> DllController | None:
+    """The case's Bladed-style controller (None unless ``VSContrl = 5`` or ``PCMode = 5``); ``"rosco"`` is the
+    library of the installed ``rosco`` package (:func:`harness.physics.controller.rosco.find_rosco`)."""
+    c = case.control
+    if not c.uses_dll or c.dll_input is None:
+        return None
+    if c.dll_path is None:
+        from harness.physics.controller.rosco import find_rosco
+
+        library = find_rosco().library
+    else:
+        library = c.dll_path
+    return DllController(library, c.dll_input, c.dll_proc, c.individual_pitch, c.dll_dt, c.dll_ramp, c.bp_cutoff,
+                         c.nac_yaw_north)
 
 
 def _f(x: Any) -> float:
@@ -171,12 +207,22 @@ def elastodyn_tower(spec: TurbineSpec) -> dict[str, Any]:
     return v
 
 
-def inflowwind(spec: TurbineSpec, case: Case, wind_file: WindFile | None = None) -> dict[str, Any]:
-    """The InflowWind variables (InflowWind_IO.f90, InflowWind_ReadInput).
+def _wind_point_height(spec: TurbineSpec, case: Case, wind_file: WindFile | None) -> float:
+    """Height (m) of the ``Wind1Vel*`` output point: the reference height, a TurbSim file's hub height."""
+    if wind_file is None:
+        return float(case.wind.reference_height(spec) or REF_HEIGHT)
+    if wind_file.kind == "uniform":
+        return float(wind_file.ref_height)
+    from harness.physics.inflow.turbsim import read_turbsim
 
-    The wind-velocity output point ``Wind1Vel*`` is at (0, 0, 90 m), where kanewt's shear law is referred.
-    """
+    return float(read_turbsim(wind_file.path).hub_height)
+
+
+def inflowwind(spec: TurbineSpec, case: Case, wind_file: WindFile | None = None) -> dict[str, Any]:
+    """The InflowWind variables (InflowWind_Subs.f90, InflowWind_ParseInputFileInfo)."""
     w = case.wind
+    steady_ref = w.reference_height(spec) if w.type == "steady" else None
+    steady_ref = REF_HEIGHT if steady_ref is None else steady_ref
     wind_type = {None: 1, "uniform": 2, "turbsim": 3}[None if wind_file is None else wind_file.kind]
     uni = wind_file if wind_file is not None and wind_file.kind == "uniform" else None
     bts = wind_file if wind_file is not None and wind_file.kind == "turbsim" else None
@@ -184,11 +230,12 @@ def inflowwind(spec: TurbineSpec, case: Case, wind_file: WindFile | None = None)
     v: dict[str, Any] = {
         "Echo": False, "WindType": wind_type, "PropagationDir": _f(w.direction_deg), "VFlowAng": 0.0,
         "VelInterpCubic": False, "NWindVel": 1, "WindVxiList": [0.0], "WindVyiList": [0.0],
-        "WindVziList": [REF_HEIGHT], "HWindSpeed": _f(w.speed), "RefHt": REF_HEIGHT, "PLExp": _f(w.shear_exp),
-        "FileName_Uni": str(Path(uni.path).resolve()) if uni else UNUSED,
+        "WindVziList": [_wind_point_height(spec, case, wind_file)], "HWindSpeed": _f(w.speed or 0.0),
+        "RefHt": _f(steady_ref), "PLExp": _f(w.shear_exp),
+        "FileName_Uni": os.path.abspath(uni.path) if uni else UNUSED,
         "RefHt_Uni": _f(uni.ref_height) if uni else REF_HEIGHT,
         "RefLength": _f(uni.ref_length) if uni and uni.ref_length is not None else diameter,
-        "FileName_BTS": str(Path(bts.path).resolve()) if bts else UNUSED,
+        "FileName_BTS": os.path.abspath(bts.path) if bts else UNUSED,
         "FileNameRoot": UNUSED, "TowerFile": False, "SumPrint": False,
     }
     # HAWC-format (WindType 5) and lidar lines: required by the file format, read but unused for WindType 1-3
@@ -203,7 +250,8 @@ def inflowwind(spec: TurbineSpec, case: Case, wind_file: WindFile | None = None)
     return v
 
 
-def aerodyn(spec: TurbineSpec, blade_out_nodes: tuple[int, ...]) -> dict[str, Any]:
+def aerodyn(spec: TurbineSpec, blade_out_nodes: tuple[int, ...],
+            tower_out_nodes: tuple[int, ...] = ()) -> dict[str, Any]:
     """The AeroDyn primary-file variables (AeroDyn_IO.f90, ReadPrimaryFile).
 
     ``af_data`` holds one single-table airfoil per spec airfoil, in openfast_io's layout; the airfoil files
@@ -223,14 +271,22 @@ def aerodyn(spec: TurbineSpec, blade_out_nodes: tuple[int, ...]) -> dict[str, An
         "InCol_Cl": 2, "InCol_Cd": 3, "InCol_Cm": 4, "InCol_Cpmin": 0, "UseBlCm": bool(a.UseBlCm),
         "VolHub": 0.0, "HubCenBx": 0.0, "VolNac": 0.0, "NacCenB": [0.0, 0.0, 0.0], "NacArea": [0.0, 0.0, 0.0],
         "NacCd": [0.0, 0.0, 0.0], "NacDragAC": [0.0, 0.0, 0.0], "TFinAero": False, "TFinFile": UNUSED,
-        # No tower nodes: without tower influence or drag AeroDyn needs none (AeroDyn.f90, ValidateInputData).
-        "NumTwrNds": 0, "TwrElev": [], "TwrDiam": [], "TwrCd": [], "TwrTI": [], "TwrCb": [], "TwrCp": [],
-        "TwrCa": [], "SumPrint": False, "NBlOuts": len(blade_out_nodes),
-        "BlOutNd": [str(int(k)) for k in blade_out_nodes], "NTwOuts": 0, "TwOutNd": [0],
-        "BldNd_BladesOut": 0, "BldNd_BlOutNd": '"All"',
+        **_tower_nodes(spec, tower_out_nodes), "SumPrint": False, "NBlOuts": len(blade_out_nodes),
+        "BlOutNd": [str(int(k)) for k in blade_out_nodes] or ["0"], "NTwOuts": len(tower_out_nodes),
+        "TwOutNd": [int(k) for k in tower_out_nodes] or [0], "BldNd_BladesOut": 0, "BldNd_BlOutNd": '"All"',
     }
     v["af_data"] = [[_airfoil_table(af)] for af in spec.airfoils]
     return v
+
+
+def _tower_nodes(spec: TurbineSpec, tower_out_nodes: tuple[int, ...]) -> dict[str, Any]:
+    """AeroDyn's tower table: none, or ``max(tower_out_nodes)`` (at least 2) nodes evenly from the tower base to
+    the tower top with zero diameter and coefficients (read and validated, not used: see the module docstring)."""
+    n = max(max(tower_out_nodes, default=0), 2) if tower_out_nodes else 0
+    base, top = _f(spec.tower.TowerBsHt), _f(spec.tower.TowerHt)
+    elev = [base + (top - base) * k / (n - 1) for k in range(n)] if n else []
+    return {"NumTwrNds": n, "TwrElev": elev, **{k: [0.0] * n for k in ("TwrDiam", "TwrCd", "TwrTI", "TwrCb", "TwrCp",
+                                                                         "TwrCa")}}
 
 
 def _airfoil_table(af: Any) -> dict[str, Any]:
@@ -264,14 +320,15 @@ def servodyn(spec: TurbineSpec, case: Case, dll: DllController | None = None) ->
     """
     g, y, ini = spec.generator, spec.yaw, case.initial
     off = never(case.sim.tmax)
-    v: dict[str, Any] = {"Echo": False, "DT": DEFAULT, "PCMode": 0, "TPCOn": 0.0}
+    ctl = case.control
+    v: dict[str, Any] = {"Echo": False, "DT": DEFAULT, "PCMode": int(ctl.PCMode), "TPCOn": 0.0}
     # Override manoeuvres never start (TPitManS, TYawManS after TMax); their rates must still be non-zero
     # (ServoDyn.f90, ValidatePrimaryData).
     for k in (1, 2, 3):
         v.update({f"PitNeut({k})": _f(ini.BlPitch), f"PitSpr({k})": 0.0, f"PitDamp({k})": 0.0,
                   f"TPitManS({k})": off, f"PitManRat({k})": 8.0, f"BlPitchF({k})": _f(ini.BlPitch)})
     v.update({"VSContrl": int(case.vscontrl), "GenModel": 1, "GenEff": _f(g.GenEff), "GenTiStr": True,
-              "GenTiStp": True, "SpdGenOn": NEVER, "TimGenOn": _f(g.TimGenOn) if case.vscontrl == 1 else off,
+              "GenTiStp": True, "SpdGenOn": NEVER, "TimGenOn": _f(g.TimGenOn) if case.vscontrl in (1, 5) else off,
               "TimGenOf": off, "VS_RtGnSp": _f(g.VS_RtGnSp), "VS_RtTq": _f(g.VS_RtTq), "VS_Rgn2K": _f(g.VS_Rgn2K),
               "VS_SlPc": _f(g.VS_SlPc)})
     # Induction-generator (VSContrl = 0) constants: validated (positive, pull-out ratio >= 1) but unused while
@@ -293,18 +350,24 @@ def servodyn(spec: TurbineSpec, case: Case, dll: DllController | None = None) ->
     v.update({"DLL_NumTrq": 0, "GenSpd_TLU": [], "GenTrq_TLU": [], "SumPrint": False, "OutFile": 1,
               "TabDelim": True, "OutFmt": "ES10.3E2", "TStart": 0.0})
     if dll is not None:
-        v.update({"PCMode": 5, "VSContrl": 5, "TimGenOn": 0.0, "DLL_FileName": str(Path(dll.library).resolve()),
-                  "DLL_InFile": str(Path(dll.infile).resolve()), "DLL_ProcName": dll.proc_name,
+        v.update({"PCMode": 5, "VSContrl": 5, "TimGenOn": _f(g.TimGenOn)})
+    dll = dll or dll_of(case)
+    if dll is not None:
+        v.update({"DLL_FileName": str(Path(dll.library).absolute()), "DLL_InFile": str(Path(dll.infile).absolute()),
+                  "DLL_ProcName": dll.proc_name, "DLL_DT": DEFAULT if dll.dll_dt is None else _f(dll.dll_dt),
+                  "DLL_Ramp": bool(dll.ramp), "BPCutoff": _f(dll.bp_cutoff), "NacYaw_North": _f(dll.nac_yaw_north),
                   "Ptch_Cntrl": 1 if dll.individual_pitch else 0})
     return v
 
 
 def fst_vt(spec: TurbineSpec, case: Case, *, blade_out_nodes: tuple[int, ...], wind_file: WindFile | None = None,
            dll: DllController | None = None) -> dict[str, Any]:
-    """The complete ``fst_vt`` of the deck (without ``outlist``, which :mod:`harness.deck.writer` adds)."""
+    """The complete ``fst_vt`` of the deck (without ``outlist``, which :mod:`harness.deck.writer` adds); the
+    case's wind file and controller unless ``wind_file``/``dll`` are given."""
+    wind_file = wind_file or wind_file_of(spec, case)
     return {
         "Fst": main_input(spec, case), "ElastoDyn": elastodyn(spec, case), "ElastoDynBlade": elastodyn_blade(spec),
         "ElastoDynTower": elastodyn_tower(spec), "InflowWind": inflowwind(spec, case, wind_file),
-        "AeroDyn": aerodyn(spec, blade_out_nodes), "AeroDynBlade": aerodyn_blade(spec),
+        "AeroDyn": aerodyn(spec, blade_out_nodes, case.outputs.tower_nodes), "AeroDynBlade": aerodyn_blade(spec),
         "ServoDyn": servodyn(spec, case, dll), "BeamDyn": {}, "BStC": [], "NStC": [], "TStC": [], "SStC": [],
     }

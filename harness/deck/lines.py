@@ -4,7 +4,14 @@ OpenFAST input files are sequences of *value-then-name* lines (``63   TipRad  - 
 section lines (``---- BLADE ----``, ``====``) and, in AirfoilInfo files, ``!`` comments. Strings may be
 quoted, logicals are ``True/False/T/F`` in any case, some reals accept ``"default"``, several values may
 precede one name separated by commas or blanks, OutList blocks end in ``END``, and tables are found by
-their column names (NWTC_IO ReadVar, ReadCom, ReadOutputList, ParseAry).
+their column names (NWTC_IO ReadVar, ReadCom, ReadOutputList, ParseAry). Lines whose first character is one
+of NWTC_IO's comment characters ``!#%`` are comments (NWTC_IO ReadComFile/ReadLine).
+
+Some variables are *optional*: OpenFAST's parsers try ``ParseVar`` and, when the line does not carry the
+variable's name, keep the line for the next variable and use a default (for example AirfoilInfo.f90,
+ReadAFfile: ``BL_file``, ``RelThickness``; AeroDyn_IO.f90, ParsePrimaryFileInfo: ``newInputMissing``).
+:meth:`DeckFile.optional` does the same: it reads the variable if the next line names it and otherwise
+leaves the cursor where it was.
 
 Unlike ElastoDyn's ``ReadVar`` (which ignores the name), :class:`DeckFile` checks that every line carries
 the expected variable name, so an input file of another format version fails at the first misplaced line
@@ -40,7 +47,7 @@ def unquote(tok: str) -> str:
 
 def is_separator(text: str) -> bool:
     s = text.strip()
-    return not s or s.startswith(("--", "==", "!", "#"))
+    return not s or s.startswith(("--", "==", "!", "#", "%"))
 
 
 def _short(text: str, n: int = 70) -> str:
@@ -54,14 +61,15 @@ class DeckFile:
     ``header_lines`` lines at the top (file type line and title) are skipped, as OpenFAST does.
     """
 
-    def __init__(self, path: Path, header_lines: int = 2, what: str = "input file") -> None:
+    def __init__(self, path: Path, header_lines: int = 2, what: str = "input file", includes: bool = False) -> None:
         self.path = Path(path)
-        if not self.path.is_file():
-            raise DeckError(str(self.path), None, f"an existing {what}", "no such file")
-        try:
-            self.lines = self.path.read_text(encoding="utf-8", errors="replace").splitlines()
-        except OSError as exc:
-            raise DeckError(str(self.path), None, f"a readable {what}", str(exc)) from exc
+        main = self._read(self.path, what, None)
+        #: (file, 1-based line) each line of :attr:`lines` comes from (differs from this file after an include).
+        self.origins: list[tuple[str, int]] = [(str(self.path), i + 1) for i in range(len(main))]
+        self.lines = main
+        if includes:
+            self.lines, self.origins = self._expand(self.path, main, depth=0)
+        self._main_lines = len(main)
         if len(self.lines) < header_lines:
             raise DeckError(str(self.path), len(self.lines) + 1, f"{header_lines} header lines",
                             "end of file (empty or truncated file?)")
@@ -70,13 +78,55 @@ class DeckFile:
         self.line_of: dict[str, int] = {}
         self.title = self.lines[1].strip() if len(self.lines) > 1 else ""
 
+    @staticmethod
+    def _read(path: Path, what: str, included_by: tuple[str, int] | None) -> list[str]:
+        if not path.is_file():
+            file, line = included_by if included_by else (str(path), None)
+            found = "no such file" if included_by is None else f"no file {path}"
+            raise DeckError(file, line, f"an existing {what}", found)
+        try:
+            return path.read_text(encoding="utf-8", errors="replace").splitlines()
+        except OSError as exc:
+            raise DeckError(str(path), None, f"a readable {what}", str(exc)) from exc
+
+    def _expand(self, path: Path, lines: list[str], depth: int) -> tuple[list[str], list[tuple[str, int]]]:
+        """Lines with every ``@file`` line replaced by that file's lines, recursively (NWTC_IO ReadComFile;
+        the file name is relative to the including file, ParseInclInfo)."""
+        out: list[str] = []
+        origins: list[tuple[str, int]] = []
+        for i, text in enumerate(lines, start=1):
+            stripped = text.lstrip()
+            if not stripped.startswith("@"):
+                out.append(text)
+                origins.append((str(path), i))
+                continue
+            toks = tokens(stripped[1:])
+            if not toks or depth > 10 or (len(toks) > 1 and toks[1].upper() == "IN"):
+                raise DeckError(str(path), i, "an include line '@FILE' (kanewt reads whole included files)",
+                                _short(text))
+            inc = Path(unquote(toks[0]))
+            inc = inc if inc.is_absolute() else path.parent / inc
+            sub, sub_origins = self._expand(inc, self._read(inc, "included file", (str(path), i)), depth + 1)
+            out += sub
+            origins += sub_origins
+        return out, origins
+
     # -- low level -------------------------------------------------------------------------------
     @property
     def name(self) -> str:
         return str(self.path)
 
+    def where(self, lineno: int | None) -> tuple[str, int | None]:
+        """The file and 1-based line of line ``lineno`` of :attr:`lines` (past the end: this file's end)."""
+        if lineno is None:
+            return self.name, None
+        if 1 <= lineno <= len(self.origins):
+            return self.origins[lineno - 1]
+        return self.name, self._main_lines + 1
+
     def error(self, lineno: int | None, expected: str, found: str, hint: str = "") -> DeckError:
-        return DeckError(self.name, lineno, expected, found, hint)
+        file, line = self.where(lineno)
+        return DeckError(file, line, expected, found, hint)
 
     def next_content(self, expected: str) -> tuple[int, str]:
         """The next non-separator line as ``(1-based line number, text)``."""
@@ -149,6 +199,27 @@ class DeckFile:
         for n in names:
             self.raw(n)
 
+    def has_next(self, name: str) -> bool:
+        """Whether the next non-separator line carries variable ``name`` (the cursor does not move)."""
+        pos = self.pos
+        while pos < len(self.lines) and is_separator(self.lines[pos]):
+            pos += 1
+        if pos >= len(self.lines):
+            return False
+        lowered = [unquote(t).lower() for t in tokens(self.lines[pos])]
+        return name.lower() in lowered[1:]
+
+    def optional(self, name: str, conv: Callable[[str], Any], default: Any) -> Any:
+        """Variable ``name`` if the next line carries it, else ``default`` with the cursor left in place
+        (an optional input line, as OpenFAST's parsers treat it)."""
+        return self.value(name, conv) if self.has_next(name) else default
+
+    def rest(self) -> list[tuple[int, str]]:
+        """The remaining non-separator lines as ``(1-based line number, text)`` (the cursor moves to the end)."""
+        out = [(i + 1, self.lines[i]) for i in range(self.pos, len(self.lines)) if not is_separator(self.lines[i])]
+        self.pos = len(self.lines)
+        return out
+
     def _convert(self, lineno: int, name: str, tok: str, conv: Callable[[str], Any]) -> Any:
         try:
             return conv(tok)
@@ -158,30 +229,34 @@ class DeckFile:
             raise self.error(lineno, f"{kind} for '{name}'", repr(tok)) from None
 
     # -- blocks ----------------------------------------------------------------------------------
-    def outlist(self) -> list[str]:
-        """An ``OutList`` block: the keyword line, then channel names until a line starting with END."""
-        lineno, text = self.next_content("'OutList'")
-        if "outlist" not in [unquote(t).lower() for t in tokens(text)]:
-            raise self.error(lineno, "'OutList'", _short(text))
+    def outlist(self, keyword: str = "outlist") -> list[str]:
+        """An ``OutList`` block: the keyword line, then channel names until an item starting with ``END``.
+
+        As NWTC_IO ReadOutputList/ReadOutputListFromFileInfo: each line contributes its first list-directed
+        item, a quoted string holding one or more names separated by blanks or commas, or one unquoted word;
+        the block ends at the first item whose first three characters are ``END`` (any case).
+        """
+        lineno, text = self.next_content(f"'{keyword}'")
+        if not any(unquote(t).lower().startswith(keyword) for t in tokens(text)[:2]):
+            raise self.error(lineno, f"'{keyword}'", _short(text))
         names: list[str] = []
         while True:
             lineno, text = self.next_content("END of the OutList")
-            first = text.strip()
-            if first.upper().startswith("END"):
+            toks = tokens(text)
+            item = unquote(toks[0]) if toks else ""
+            if item[:3].upper() == "END":
                 return names
-            for tok in tokens(first):
-                if tok.startswith(('"', "'")):
-                    names.extend(n.strip() for n in unquote(tok).split(",") if n.strip())
-                else:
-                    break
+            names.extend(w for w in re.split(r"[\s,]+", item) if w)
 
     def table(self, columns: list[str], nrows: int, what: str, first_n: int | None = None,
-              optional: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
+              optional: tuple[str, ...] = (), all_columns: bool = True) -> dict[str, np.ndarray]:
         """A table with a column-name line and a units line, then ``nrows`` rows of numbers.
 
         Columns are found by name (case-insensitive); with ``first_n`` the first ``first_n`` columns are
         taken in order instead (ElastoDyn reads the tower table that way), the names being checked.
-        Columns in ``optional`` may be absent; they are then left out of the result.
+        Columns in ``optional`` may be absent; they are then left out of the result. Each row must hold a
+        value for every column of the header (ElastoDyn's blade table) or, with ``all_columns=False``, up to
+        the last column read (AeroDyn_IO.f90, ConvertLineToCols reads ``MAXVAL(Indx)`` words).
         """
         lineno, header = self.next_content(f"the column names of the {what} table")
         names = [unquote(t) for t in tokens(header)]
@@ -198,8 +273,8 @@ class DeckFile:
             elif col not in optional:
                 raise self.error(lineno, f"a column '{col}' in the {what} table", _short(header))
         self.next_line(f"the units line of the {what} table")
-        ncols = len(names)
         columns = [c for c in columns if c in index]
+        ncols = len(names) if all_columns else max(index.values()) + 1
         data = np.empty((nrows, len(columns)))
         for r in range(nrows):
             lineno, text = self.next_line(f"row {r + 1} of {nrows} of the {what} table")

@@ -9,8 +9,16 @@ missing line or a typo fails with the file, the line and the variable expected.
 
 Only what the 16-DOF model uses is kept; the rest is read (names checked) and discarded. Unsupported
 features that would change the physics (platform DOFs, teeter, furling, pitch DOF, yaw friction, tower
-influence, unsteady aerodynamics, dynamic wake, non-steady wind, pitch control) are rejected with a
-message naming the variable.
+influence or concentrated tower masses, unsteady aerodynamics, dynamic wake, yaw control, manoeuvres, ...)
+are rejected with a message naming the variable. Optional lines are optional exactly where OpenFAST v5's
+parsers make them so (see :mod:`harness.deck.aerodyn`; ElastoDyn_IO.f90: the blade-node output section of the
+primary file and the ``NTwCMass`` section of the tower file; FAST_Subs.f90: ``DT_Out`` may be "default").
+
+The modules are read by :mod:`harness.deck.aerodyn` (AeroDyn, its blade and airfoil files),
+:mod:`harness.deck.inflowwind` and :mod:`harness.deck.servodyn`; this module reads the ``.fst``, ElastoDyn
+and its blade and tower files and assembles the :class:`Deck`. The case's ``[outputs]`` come from AeroDyn's
+``BlOutNd``/``TwOutNd`` and from the OutLists of ElastoDyn, InflowWind, AeroDyn and ServoDyn (the channels not
+in kanewt's standard set, :func:`harness.deck.channels.extra_channels`).
 """
 
 from __future__ import annotations
@@ -21,7 +29,11 @@ from typing import Any
 
 import numpy as np
 
-from harness.deck.lines import DeckFile, to_float, to_float_or_default, to_int, tokens, unquote
+from harness.deck.aerodyn import read_aerodyn, resolve
+from harness.deck.channels import extra_channels
+from harness.deck.inflowwind import read_inflowwind
+from harness.deck.lines import DeckFile, to_float, to_float_or_default, to_int
+from harness.deck.servodyn import read_servodyn
 from harness.errors import DeckError
 from harness.spec import model as m
 
@@ -34,19 +46,26 @@ KANEWT_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "DrTrDOF", "GenDOF", "Yaw
 
 @dataclass
 class DeckCase:
-    """Simulation settings found in the deck, in kanewt case-file terms (see :mod:`harness.spec.cases`)."""
+    """Simulation settings found in the deck, in kanewt case-file terms (see :mod:`harness.spec.cases`):
+    ``wind``, ``control`` and ``outputs`` are the case's ``[wind]``, ``[control]`` and ``[outputs]`` tables,
+    their file paths absolute."""
 
     title: str
     dofs: dict[str, bool]
     initial: dict[str, float]
-    wind: dict[str, float]
+    wind: dict[str, Any]
     aero_enabled: bool
-    vscontrl: int
+    control: dict[str, Any]
+    outputs: dict[str, Any]
     tmax: float
     dt: float
     dt_out: float
     gravity: float
     sources: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def vscontrl(self) -> int:
+        return int(self.control["VSContrl"])
 
 
 @dataclass
@@ -56,18 +75,7 @@ class Deck:
     fst: Path
 
 
-def _resolve(base: DeckFile, name: str, what: str, var: str, line: int | None = None) -> Path:
-    """The file ``name`` given by variable ``var`` of ``base`` (relative to ``base``'s folder); it must exist.
-
-    The error names ``base``, the line of ``var`` (or ``line``) and the missing path.
-    """
-    path = Path(name)
-    if not path.is_absolute():
-        path = base.path.parent / path
-    if not path.is_file():
-        raise DeckError(base.name, base.line(var) if line is None else line,
-                        f"{what} named by '{var}' to exist", f"no file {path}")
-    return path
+_resolve = resolve
 
 
 def read_deck(fst_path: str | Path) -> Deck:
@@ -78,27 +86,31 @@ def read_deck(fst_path: str | Path) -> Deck:
     ed = _read_elastodyn(_resolve(fst, f["EDFile"], "the ElastoDyn file", "EDFile"))
     blade = _read_blade(ed["BldFile"], ed["BldNodes"])
     tower = _read_tower(ed["TwrFile"], ed)
-
-    wind = {"speed": 0.0, "shear_exp": 0.0, "direction_deg": 0.0}
+    dt = f["DT"] if ed["DT"] is None else ed["DT"]
+    wind: dict[str, Any] = {"type": "steady", "speed": 0.0, "shear_exp": 0.0, "direction_deg": 0.0}
+    ifw_channels: list[str] = []
     if comp["CompInflow"] == 1:
-        wind = _read_inflow(_resolve(fst, f["InflowFile"], "the InflowWind file", "InflowFile"))
+        ifw = read_inflowwind(_resolve(fst, f["InflowFile"], "the InflowWind file", "InflowFile"))
+        wind, ifw_channels = ifw["wind"], ifw["channels"]
     # The turbine's aerodynamic description is part of the spec even when this run has aero off,
     # so the AeroDyn file must exist whatever CompAero says.
-    ad_path = _resolve(fst, f["AeroFile"], "the AeroDyn file", "AeroFile")
-    aero = _read_aerodyn(ad_path)
-    servo = _read_servodyn(_resolve(fst, f["ServoFile"], "the ServoDyn file", "ServoFile"))
+    aero = read_aerodyn(_resolve(fst, f["AeroFile"], "the AeroDyn file", "AeroFile"))
+    servo = read_servodyn(_resolve(fst, f["ServoFile"], "the ServoDyn file", "ServoFile"), f["DT"], f["TMax"])
     _check_held_pitch(servo, ed, comp["CompServo"])
-    vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
+    control = servo["control"]
     if comp["CompServo"] != 1:
-        # OpenFAST without ServoDyn: no yaw spring and no generator torque.
+        # OpenFAST without ServoDyn: no yaw spring, no generator torque and no controller.
         servo["YawSpr"] = 0.0
         servo["YawDamp"] = 0.0
+        control = {"VSContrl": 0, "PCMode": 0}
     spec = _turbine_spec(ed, servo, blade, tower, aero, f["Gravity"], f["AirDens"])
-    dofs = {k: ed["dofs"][k] for k in KANEWT_DOF_FLAGS}
+    names = [*ed["channels"], *ifw_channels, *aero["channels"], *servo["channels"]]
+    outputs = {"blade_nodes": aero["blade_nodes"], "tower_nodes": aero["tower_nodes"],
+               "channels": list(extra_channels(names, len(aero["blade_nodes"])))}
     case = DeckCase(
-        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=comp["CompAero"] == 2,
-        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=f["DT_Out"],
-        gravity=f["Gravity"],
+        title=fst.title, dofs={k: ed["dofs"][k] for k in KANEWT_DOF_FLAGS}, initial=ed["initial"], wind=wind,
+        aero_enabled=comp["CompAero"] == 2, control=control, outputs=outputs, tmax=f["TMax"], dt=dt,
+        dt_out=f["DT_Out"], gravity=f["Gravity"],
         sources={"fst": str(fst.path), "elastodyn": f["EDFile"], "aerodyn": f["AeroFile"],
                  "servodyn": f["ServoFile"], "inflowwind": f["InflowFile"]},
     )
@@ -113,7 +125,8 @@ def _read_fst(fst: DeckFile) -> dict[str, Any]:
     f["TMax"] = fst.real("TMax")
     f["DT"] = fst.real("DT")
     fst.skip("ModCoupling", "InterpOrder", "NumCrctn", "RhoInf", "ConvTol", "MaxConvIter", "DT_UJac",
-             "UJacSclFact", "NRotors")
+             "UJacSclFact")
+    fst.require("NRotors", to_int, 1, "NRotors = 1 (one rotor)")
     comp = {n: fst.integer(n) for n in ("CompElast", "CompInflow", "CompAero", "CompServo", "CompSeaSt",
                                         "CompHydro", "CompSub", "CompMooring", "CompIce", "CompSoil", "MHK")}
     fst.skip("MirrorRotor")
@@ -134,14 +147,15 @@ def _read_fst(fst: DeckFile) -> dict[str, Any]:
         f[name] = fst.string(name)
     fst.skip("SeaStFile", "HydroFile", "SubFile", "MooringFile", "IceFile", "SoilFile", "SumPrint",
              "SttsTime", "ChkptTime")
-    f["DT_Out"] = fst.real("DT_Out")
+    dt_out = fst.real_or_default("DT_Out")
+    f["DT_Out"] = f["DT"] if dt_out is None else dt_out  # "default": DT (FAST_Subs.f90, FAST_ReadPrimaryFile)
     return f
 
 
-def _turbine_spec(ed: dict[str, Any], servo: dict[str, Any], blade: m.Blade, tower: m.Tower,
-                  aero: tuple[Any, ...], gravity: float, air_dens: float) -> m.TurbineSpec:
+def _turbine_spec(ed: dict[str, Any], servo: dict[str, Any], blade: m.BladeStructure, tower: m.TowerStructure,
+                  aero: dict[str, Any], gravity: float, air_dens: float) -> m.TurbineSpec:
     """The turbine from the ElastoDyn, ServoDyn and AeroDyn values (AeroDyn's AirDens wins if it sets one)."""
-    aero_blade, airfoils, aero_opts, ad_air = aero
+    aero_blade, airfoils, aero_opts, ad_air = aero["blade"], aero["airfoils"], aero["options"], aero["AirDens"]
     return m.TurbineSpec(
         name=ed["title"] or "OpenFAST deck",
         environment=m.Environment(Gravity=gravity, AirDens=air_dens if ad_air is None else ad_air),
@@ -227,7 +241,31 @@ def _read_elastodyn(path: Path) -> dict[str, Any]:
     d.skip("FurlFile")
     ed["TwrNodes"] = d.integer("TwrNodes")
     ed["TwrFile"] = _resolve(d, d.string("TwrFile"), "the tower file", "TwrFile")
+    ed["channels"] = _elastodyn_outputs(d, ed)
     return ed
+
+
+def _elastodyn_outputs(d: DeckFile, ed: dict[str, Any]) -> list[str]:
+    """The OUTPUT section: strain-gauge nodes (checked, not kept) and the OutList; then the optional blade-node
+    output section, which ElastoDyn skips when it is missing or ill-formed (ElastoDyn_IO.f90, ReadPrimaryFile)."""
+    d.skip("SumPrint", "OutFile", "TabDelim", "OutFmt", "TStart", "DecFact")
+    for count, nodes, n_max in (("NTwGages", "TwrGagNd", ed["TwrNodes"]), ("NBlGages", "BldGagNd", ed["BldNodes"])):
+        n = d.integer(count)
+        if not 0 <= n <= 9:
+            raise d.error(d.pos, f"{count} in 0..9", str(n))
+        bad = [k for k in d.values(nodes, n, to_int) if not 1 <= k <= n_max]
+        if bad:
+            raise d.error(d.pos, f"{nodes} in 1..{n_max}", str(bad))
+    channels = d.outlist()
+    if d.has_next("BldNd_BladesOut"):
+        start = d.pos
+        try:
+            d.skip("BldNd_BladesOut")
+            d.next_content("variable 'BldNd_BlOutNd'")
+            d.outlist()
+        except DeckError:
+            d.pos = start
+    return channels
 
 
 def _read_blade(path: Path, bld_nodes: int) -> m.BladeStructure:
@@ -264,178 +302,13 @@ def _read_tower(path: Path, ed: dict[str, Any]) -> m.TowerStructure:
     modes = {}
     for mode in ("TwFAM1Sh", "TwFAM2Sh", "TwSSM1Sh", "TwSSM2Sh"):
         modes[mode] = np.array([d.real(f"{mode}({k})") for k in range(2, 7)])
-    if d.pos < len(d.lines) and "TwCMass" in " ".join(d.lines[d.pos:]):
-        raise d.error(d.pos + 1, "no tower concentrated masses (NTwCMass section unsupported)", "TwCMass")
+    # Optional section (ElastoDyn_IO.f90, ReadTowerFile: "Don't set error since this section is optional").
+    n_cmass = d.optional("NTwCMass", to_int, 0)
+    if n_cmass != 0:
+        raise d.error(d.line("NTwCMass"), "NTwCMass = 0 (no tower concentrated masses)", str(n_cmass))
     return m.TowerStructure(TowerHt=ed["TowerHt"], TowerBsHt=ed["TowerBsHt"], TwrNodes=ed["TwrNodes"],
                             TwrFADmp=tuple(fa), TwrSSDmp=tuple(ss), FAStTunr=tuple(fat), SSStTunr=tuple(sst),
                             **adj, **tab, **modes)
-
-
-def _read_inflow(path: Path) -> dict[str, float]:
-    d = DeckFile(path, what="InflowWind file")
-    d.skip("Echo")
-    wt = d.integer("WindType")
-    if wt != 1:
-        raise d.error(d.pos, "WindType = 1 (steady wind)", str(wt))
-    direction = d.real("PropagationDir")
-    d.require("VFlowAng", to_float, 0.0, "VFlowAng = 0")
-    d.skip("VelInterpCubic")
-    nvel = d.integer("NWindVel")
-    d.values("WindVxiList", nvel, to_float)
-    d.values("WindVyiList", nvel, to_float)
-    d.values("WindVziList", nvel, to_float)
-    speed = d.real("HWindSpeed")
-    ref = d.real("RefHt")
-    shear = d.real("PLexp")
-    if abs(ref - 90.0) > 1e-9 and shear != 0.0:
-        raise d.error(d.pos, "RefHt = 90 m (kanewt's shear law is about 90 m)", str(ref))
-    return {"speed": speed, "shear_exp": shear, "direction_deg": direction}
-
-
-def _read_aerodyn(path: Path) -> tuple[m.AeroBlade, list[m.Airfoil], m.AeroOptions, float | None]:
-    d = DeckFile(path, what="AeroDyn file")
-    d.skip("Echo", "DTAero")
-    d.require("Wake_Mod", to_int, 1, "Wake_Mod = 1 (quasi-steady BEM)")
-    for n in ("TwrPotent", "TwrShadow"):
-        d.require(n, to_int, 0, f"{n} = 0 (no tower influence)")
-    for n in ("TwrAero", "CavitCheck", "NacelleDrag", "CompAA"):
-        if d.logical(n):
-            raise d.error(d.pos, f"{n} = False", "True")
-    d.skip("AA_InputFile")
-    air = d.real_or_default("AirDens")
-    d.skip("KinVisc", "SpdSound", "Patm", "Pvap")
-    d.require("BEM_Mod", to_int, 1, "BEM_Mod = 1 (legacy blade-element frame)")
-    skew = d.integer("Skew_Mod")
-    if d.logical("SkewMomCorr"):
-        raise d.error(d.pos, "SkewMomCorr = False", "True")
-    redistr = d.value("SkewRedistr_Mod", lambda t: 1 if unquote(t).lower() == "default" else to_int(t))
-    if skew == 1 and redistr != 1:
-        raise d.error(d.pos, "SkewRedistr_Mod = 1 (Pitt/Peters)", str(redistr))
-    d.skip("SkewRedistrFactor")
-    opts = {n: d.logical(n) for n in ("TipLoss", "HubLoss", "TanInd", "AIDrag", "TIDrag")}
-    tol = d.real_or_default("IndToler")
-    d.skip("MaxIter")
-    if d.logical("SectAvg"):
-        raise d.error(d.pos, "SectAvg = False", "True")
-    d.skip("SectAvgWeighting", "SectAvgNPoints", "SectAvgPsiBwd", "SectAvgPsiFwd")
-    d.require("DBEMT_Mod", to_int, 0, "DBEMT_Mod = 0 (no dynamic wake)")
-    d.skip("tau1_const", "OLAFInputFileName", "AoA34")
-    d.require("UA_Mod", to_int, 0, "UA_Mod = 0 (no unsteady aerodynamics)")
-    d.skip("FLookup", "IntegrationMethod", "UAStartRad", "UAEndRad")
-    d.require("AFTabMod", to_int, 1, "AFTabMod = 1 (one table per airfoil)")
-    incol = [d.integer(n) for n in ("InCol_Alfa", "InCol_Cl", "InCol_Cd", "InCol_Cm")]
-    d.skip("InCol_Cpmin")
-    naf = d.integer("NumAFfiles")
-    if naf < 1:
-        raise d.error(d.pos, "NumAFfiles >= 1", str(naf))
-    first = d.string("AFNames")
-    names: list[tuple[int | None, str]] = [(d.line("AFNames"), first)]
-    for k in range(naf - 1):
-        lineno, text = d.next_content(f"airfoil file name {k + 2} of {naf} (NumAFfiles)")
-        toks = tokens(text)
-        if not toks:
-            raise d.error(lineno, "an airfoil file name", repr(text))
-        names.append((lineno, unquote(toks[0])))
-    airfoils = [_read_airfoil(_resolve(d, name, "the airfoil file", "AFNames", line), incol)
-                for line, name in names]
-    use_cm = d.logical("UseBlCm")
-    bl_names = [d.string(f"ADBlFile({k})") for k in (1, 2, 3)]
-    paths = [_resolve(d, b, "the AeroDyn blade file", f"ADBlFile({k + 1})") for k, b in enumerate(bl_names)]
-    if len({p.read_text(errors="replace") for p in paths}) != 1:
-        raise d.error(d.line("ADBlFile(3)"), "three identical AeroDyn blade files", ", ".join(bl_names))
-    aero_blade = _read_ad_blade(paths[0], naf)
-    options = m.AeroOptions(**opts, IndToler=5e-10 if tol is None else tol, Skew_Mod=skew, UseBlCm=use_cm)
-    return aero_blade, airfoils, options, air
-
-
-def _read_ad_blade(path: Path, naf: int) -> m.AeroBlade:
-    d = DeckFile(path, what="AeroDyn blade file")
-    n = d.integer("NumBlNds")
-    if n < 2:
-        raise d.error(d.pos, "NumBlNds >= 2", str(n))
-    cols = ["BlSpn", "BlCrvAC", "BlSwpAC", "BlCrvAng", "BlTwist", "BlChord", "BlAFID"]
-    tab = d.table(cols, n, "AeroDyn blade")
-    ids = tab["BlAFID"]
-    for j, k in enumerate(ids):
-        if k != int(k) or not 1 <= k <= naf:
-            line = d.pos - n + j + 1
-            raise d.error(line, f"BlAFID in 1..{naf} (NumAFfiles)", repr(float(k)))
-    return m.AeroBlade(**tab)
-
-
-def _read_airfoil(path: Path, incol: list[int]) -> m.Airfoil:
-    """AirfoilInfo v1.01 file with one table (AFTabMod = 1)."""
-    d = DeckFile(path, header_lines=0, what="airfoil file")
-    d.skip("InterpOrd", "NonDimArea")
-    lineno, text = d.next_content("variable 'NumCoords'")
-    if "numcoords" not in text.lower():
-        raise d.error(lineno, "variable 'NumCoords'", repr(text.strip()))
-    d.skip("BL_file")
-    ntab = d.integer("NumTabs")
-    if ntab != 1:
-        raise d.error(d.pos, "NumTabs = 1", str(ntab))
-    d.skip("Re", "UserProp")
-    if d.logical("InclUAdata"):
-        for n in ("alpha0", "alpha1", "alpha2", "eta_e", "C_nalpha", "T_f0", "T_V0", "T_p", "T_VL", "b1",
-                  "b2", "b5", "A1", "A2", "A5", "S1", "S2", "S3", "S4", "Cn1", "Cn2", "St_sh", "Cd0", "Cm0",
-                  "k0", "k1", "k2", "k3", "k1_hat", "x_cp_bar", "UACutout", "filtCutOff"):
-            d.skip(n)
-    nalf = d.integer("NumAlf")
-    if nalf < 2:
-        raise d.error(d.pos, "NumAlf >= 2", str(nalf))
-    need = max(incol)
-    rows = np.empty((nalf, 4))
-    for r in range(nalf):
-        lineno, text = d.next_content(f"row {r + 1} of {nalf} of the polar table")
-        toks = tokens(text)
-        if len(toks) < need:
-            raise d.error(lineno, f"at least {need} columns in polar row {r + 1}", f"{len(toks)}: {text!r}")
-        for c, col in enumerate(incol):
-            if col == 0:
-                rows[r, c] = 0.0
-                continue
-            try:
-                rows[r, c] = to_float(toks[col - 1])
-            except ValueError:
-                raise d.error(lineno, f"a number in column {col} of polar row {r + 1}",
-                              repr(toks[col - 1])) from None
-    name = path.stem
-    return m.Airfoil(name=name, alpha=rows[:, 0], cl=rows[:, 1], cd=rows[:, 2], cm=rows[:, 3])
-
-
-def _read_servodyn(path: Path) -> dict[str, Any]:
-    d = DeckFile(path, what="ServoDyn file")
-    s: dict[str, Any] = {}
-    d.skip("Echo", "DT")
-    d.require("PCMode", to_int, 0, "PCMode = 0 (no pitch control)")
-    d.skip("TPCOn")
-    s["PitNeut"] = [d.real(f"PitNeut({k})") for k in (1, 2, 3)]
-    s["PitNeut_at"] = (d.name, d.line("PitNeut(1)"))
-    d.skip("PitSpr(1)", "PitSpr(2)", "PitSpr(3)", "PitDamp(1)", "PitDamp(2)", "PitDamp(3)", "TPitManS(1)",
-           "TPitManS(2)", "TPitManS(3)", "PitManRat(1)", "PitManRat(2)", "PitManRat(3)", "BlPitchF(1)",
-           "BlPitchF(2)", "BlPitchF(3)")
-    s["VSContrl"] = d.integer("VSContrl")
-    if s["VSContrl"] not in (0, 1):
-        raise d.error(d.pos, "VSContrl = 0 or 1 (simple variable-speed control)", str(s["VSContrl"]))
-    d.skip("GenModel")
-    s["GenEff"] = d.real("GenEff")
-    if not d.logical("GenTiStr"):
-        raise d.error(d.pos, "GenTiStr = True (generator switched on at TimGenOn)", "False")
-    d.skip("GenTiStp", "SpdGenOn")
-    s["TimGenOn"] = d.real("TimGenOn")
-    d.skip("TimGenOf")
-    for n in ("VS_RtGnSp", "VS_RtTq", "VS_Rgn2K", "VS_SlPc"):
-        s[n] = d.real(n)
-    d.skip("SIG_SlPc", "SIG_SySp", "SIG_RtTq", "SIG_PORt", "TEC_Freq", "TEC_NPol", "TEC_SRes", "TEC_RRes",
-           "TEC_VLL", "TEC_SLR", "TEC_RLR", "TEC_MR")
-    d.require("HSSBrMode", to_int, 0, "HSSBrMode = 0 (no HSS brake)")
-    d.skip("THSSBrDp", "HSSBrDT", "HSSBrTqF")
-    d.require("YCMode", to_int, 0, "YCMode = 0 (no yaw control)")
-    d.skip("TYCOn")
-    s["YawNeut"] = d.real("YawNeut")
-    s["YawSpr"] = d.real("YawSpr")
-    s["YawDamp"] = d.real("YawDamp")
-    return s
 
 
 def _check_held_pitch(servo: dict[str, Any], ed: dict[str, Any], comp_servo: int) -> None:
@@ -447,7 +320,7 @@ def _check_held_pitch(servo: dict[str, Any], ed: dict[str, Any], comp_servo: int
     pitch at t = 0. A kanewt case holds one pitch for the whole run, so the two must agree.
     """
     pitneut, bl_pitch = servo["PitNeut"], ed["initial"]["BlPitch"]
-    if comp_servo == 1 and any(p != bl_pitch for p in pitneut):
+    if comp_servo == 1 and servo["PCMode"] == 0 and any(p != bl_pitch for p in pitneut):
         file, line = servo["PitNeut_at"]
         raise DeckError(file, line, f"PitNeut(1..3) = ElastoDyn's BlPitch = {bl_pitch!r} deg (with PCMode = 0 "
                         "ServoDyn holds the pitch at PitNeut)", f"PitNeut = {pitneut} deg",

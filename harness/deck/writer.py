@@ -18,11 +18,13 @@ Three parts of openfast_io 5.0.0's writer are replaced, each for a stated reason
 * the fixed title line "Generated with OpenFAST_IO" of each file is replaced by the spec and case names
   (ElastoDyn's title is the spec name kanewt's reader returns).
 
-The deck reads back through :func:`harness.deck.reader.read_deck` to the same case and spec, with two
+The deck reads back through :func:`harness.deck.reader.read_deck` to the same case and spec, with three
 exceptions that the deck format imposes: an OpenFAST deck has one ``Gravity``, the case's (the one kanewt's
-backends simulate with), which is also read back as the spec's ``environment.Gravity``; and with
+backends simulate with), which is also read back as the spec's ``environment.Gravity``; with
 ``VSContrl = 0`` the spec's ``TimGenOn`` is replaced by a time after ``TMax`` (see
-:func:`harness.deck.fst_vt.servodyn`).
+:func:`harness.deck.fst_vt.servodyn`); and a default ``[wind] ref_height`` is written as the number it
+stands for, the hub height. Paths are written absolute; the library of ``dll = "rosco"`` is the installed
+``rosco`` package's, which the reader recognises as ``"rosco"`` again.
 """
 
 from __future__ import annotations
@@ -35,9 +37,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from harness.deck.channels import outlist_for, standard_outlist
 from harness.deck.fst_vt import DllController, WindFile, fst_vt
 from harness.errors import KanewtError
-from harness.physics.aero.rotor import AD_OUT_NODES
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 from harness.spec.validate import validate
@@ -45,24 +47,10 @@ from harness.spec.validate import validate
 __all__ = ["DEFAULT_OUTLIST", "DllController", "WindFile", "build_fst_vt", "deck_files", "deck_hash",
            "write_deck"]
 
-_ED_CHANNELS = (
-    "Azimuth RotSpeed GenSpeed NacYaw BldPitch1 OoPDefl1 IPDefl1 TipDzb1 OoPDefl2 IPDefl2 OoPDefl3 IPDefl3 "
-    "TipDxb1 TipDyb1 TipDxc1 TipDyc1 TTDspFA TTDspSS TTDspTwst YawBrTDxp YawBrTDyp LSSTipVxa LSSTipPxa LSSGagVxa "
-    "HSShftV RootMxc1 RootMyc1 RootMzc1 RootMxb1 RootMyb1 RootFxc1 RootFyc1 RootFzc1 RotThrust RotTorq RotPwr "
-    "HSShftTq LSShftFxa YawBrFxp YawBrFyp YawBrFzp YawBrMxp YawBrMyp YawBrMzp TwrBsFxt TwrBsFyt TwrBsMxt TwrBsMyt "
-    "TwrBsMzt").split()
-_DOF_SUFFIXES = ("TFA1", "TFA2", "TSS1", "TSS2", "Yaw", "GeAz", "DrTr", "B1F1", "B1E1", "B1F2", "B2F1", "B2E1",
-                 "B2F2", "B3F1", "B3E1", "B3F2")
-_AD_CHANNELS = "RtAeroCp RtAeroCt RtAeroCq RtAeroFxh RtAeroMxh RtAeroPwr RtTSR RtVAvgxh RtSkew".split()
-_NODE_QUANTITIES = ("Alpha", "AxInd", "TnInd", "Phi", "Fx", "Fy")
-
 #: The output channels of the OpenFAST reference runs (../shared/reference/openfast/*/<case>.out, in their
-#: order), with the rates ``QD_*`` of all 16 DOFs (the references have those of blade 1 only).
-DEFAULT_OUTLIST: tuple[str, ...] = (
-    "Wind1VelX", "Wind1VelY", "Wind1VelZ", *_ED_CHANNELS, *(f"Q_{s}" for s in _DOF_SUFFIXES),
-    *(f"QD_{s}" for s in _DOF_SUFFIXES), *_AD_CHANNELS,
-    *(f"B1N{m}{q}" for q in _NODE_QUANTITIES for m in range(1, len(AD_OUT_NODES) + 1)),
-    "GenPwr", "GenTq", "BlPitchC1")
+#: order), with the rates ``QD_*`` of all 16 DOFs (the references have those of blade 1 only): kanewt's standard
+#: channels with nine AeroDyn blade output nodes (:func:`harness.deck.channels.standard_outlist`).
+DEFAULT_OUTLIST: tuple[str, ...] = standard_outlist(9)
 
 #: Modules whose OutList a channel may belong to, in the order they are searched.
 _OUTPUT_MODULES = ("ElastoDyn", "ServoDyn", "AeroDyn", "InflowWind")
@@ -182,20 +170,23 @@ def _check_names(spec: TurbineSpec, root: str) -> None:
         raise KanewtError(f"spec name {spec.name!r} must be one line (it is the ElastoDyn title line)")
 
 
-def build_fst_vt(spec: TurbineSpec, case: Case, *, outlist: Sequence[str] = DEFAULT_OUTLIST,
-                 blade_out_nodes: Sequence[int] = AD_OUT_NODES, wind_file: WindFile | None = None,
+def build_fst_vt(spec: TurbineSpec, case: Case, *, outlist: Sequence[str] | None = None,
+                 blade_out_nodes: Sequence[int] | None = None, wind_file: WindFile | None = None,
                  dll: DllController | None = None,
                  overrides: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
     """The deck as openfast_io's ``fst_vt`` dictionary (also usable with openfast_io's own tools).
 
-    ``overrides`` sets variables by module and openfast_io name, e.g. ``{"Fst": {"Linearize": True,
-    "NLinTimes": 2, "LinTimes": [30.0, 60.0]}}`` for an OpenFAST linearization; only existing variables of the
-    modules written here may be set.
+    ``outlist`` and ``blade_out_nodes`` default to the case's (:func:`harness.deck.channels.outlist_for` of
+    ``case.outputs``). ``overrides`` sets variables by module and openfast_io name, e.g. ``{"Fst":
+    {"Linearize": True, "NLinTimes": 2, "LinTimes": [30.0, 60.0]}}`` for an OpenFAST linearization; only
+    existing variables of the modules written here may be set.
     """
-    nodes = tuple(int(k) for k in blade_out_nodes)
+    nodes = tuple(int(k) for k in (case.outputs.blade_nodes if blade_out_nodes is None else blade_out_nodes))
     n_ad = len(spec.aero_blade.BlSpn)
-    if not 1 <= len(nodes) <= 9 or any(not 1 <= k <= n_ad for k in nodes):
-        raise KanewtError(f"blade_out_nodes {nodes}: AeroDyn outputs 1 to 9 nodes among 1..{n_ad} (NumBlNds)")
+    if not len(nodes) <= 9 or any(not 1 <= k <= n_ad for k in nodes):
+        raise KanewtError(f"blade_out_nodes {nodes}: AeroDyn outputs 0 to 9 nodes among 1..{n_ad} (NumBlNds)")
+    if outlist is None:
+        outlist = outlist_for(len(nodes), case.outputs.channels)
     vt = fst_vt(spec, case, blade_out_nodes=nodes, wind_file=wind_file, dll=dll)
     for module, values in (overrides or {}).items():
         target = vt.get(module)
@@ -211,18 +202,20 @@ def build_fst_vt(spec: TurbineSpec, case: Case, *, outlist: Sequence[str] = DEFA
 
 
 def write_deck(spec: TurbineSpec, case: Case, folder: str | os.PathLike[str], *,
-               outlist: Sequence[str] = DEFAULT_OUTLIST, root: str = "kanewt",
-               blade_out_nodes: Sequence[int] = AD_OUT_NODES, wind_file: WindFile | None = None,
+               outlist: Sequence[str] | None = None, root: str = "kanewt",
+               blade_out_nodes: Sequence[int] | None = None, wind_file: WindFile | None = None,
                dll: DllController | None = None,
                overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Path:
     """Write the OpenFAST v5 deck of ``spec`` and ``case`` into ``folder``; return the ``.fst`` path.
 
-    ``outlist`` are the output channels (OpenFAST names, any module among ElastoDyn, ServoDyn, AeroDyn,
-    InflowWind); ``blade_out_nodes`` are AeroDyn's ``BlOutNd`` for the ``B1N<m>...`` channels (kanewt's
-    :data:`~harness.physics.aero.rotor.AD_OUT_NODES` by default). ``wind_file`` replaces the steady wind by an
-    InflowWind uniform or TurbSim file; ``dll`` replaces ``PCMode = 0`` and the case's ``VSContrl`` by a
-    Bladed-style controller; ``overrides`` sets any other variable (see :func:`build_fst_vt`). The spec is
-    validated first (:func:`harness.spec.validate.validate`).
+    The case's wind (steady, uniform or TurbSim file), control (with the Bladed-DLL block) and ``[outputs]``
+    are written. ``outlist`` are the output channels (OpenFAST names, any module among ElastoDyn, ServoDyn,
+    AeroDyn, InflowWind; default: kanewt's standard channels plus ``case.outputs.channels``);
+    ``blade_out_nodes`` are AeroDyn's ``BlOutNd`` for the ``B1N<m>...`` channels (default
+    ``case.outputs.blade_nodes``). ``wind_file`` replaces the case's wind by an InflowWind uniform or TurbSim
+    file; ``dll`` replaces ``PCMode``/``VSContrl`` by 5 and the case's controller by this one; ``overrides``
+    sets any other variable (see :func:`build_fst_vt`). The spec is validated first
+    (:func:`harness.spec.validate.validate`).
     """
     spec = validate(spec, f"spec of the deck for case {case.name!r}")
     _check_names(spec, root)

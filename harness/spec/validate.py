@@ -4,6 +4,12 @@ Each rule names the field and what was expected, e.g.
 ``blade.BMassDen[3]: must be > 0, found -1.0``. The rules follow ElastoDyn's own input checks
 (ElastoDyn_IO ValidatePrimaryData, ValidateBladeData, ValidateModeShapeCoeffs: the mode-shape
 coefficients must sum to 1 within 0.0015) and AeroDyn's (airfoil ids in range, polars over -180..180 deg).
+
+One rule is not part of :func:`validate`: the aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC`` and the
+curvature angle ``BlCrvAng`` are valid AeroDyn inputs (AeroDyn_IO.f90, ReadBladeInputs) that kanewt's shared
+aerodynamics does not model yet. :func:`aero_centre_offsets_problems` lists them and
+:func:`check_aero_centre_offsets` raises, so that a turbine with offsets can be read, shown and written while
+the aerodynamics refuses to simulate it.
 """
 
 from __future__ import annotations
@@ -204,7 +210,7 @@ def _check_aero_blade(r: _Rules, spec: TurbineSpec) -> None:
                    (float(span[0]), float(span[-1])))
     r.positive("aero_blade.BlChord", ab.BlChord)
     for name in ("BlCrvAC", "BlSwpAC", "BlCrvAng"):
-        r.zero(f"aero_blade.{name}", getattr(ab, name), "aerodynamic centre on the pitch axis is assumed")
+        r.finite(f"aero_blade.{name}", getattr(ab, name))
     ids = np.asarray(ab.BlAFID, dtype=float)
     for i, k in enumerate(ids):
         if not np.isfinite(k) or int(k) != k or not 1 <= int(k) <= len(spec.airfoils):
@@ -228,6 +234,24 @@ def _check_airfoils(r: _Rules, spec: TurbineSpec) -> None:
         r.fail("aero.IndToler", "must be in (0, 1e-2)", spec.aero.IndToler)
     if spec.aero.Skew_Mod not in (0, 1):
         r.fail("aero.Skew_Mod", "must be 0 (none) or 1 (Pitt/Peters)", spec.aero.Skew_Mod)
+
+
+def aero_centre_offsets_problems(spec: TurbineSpec) -> list[str]:
+    """Non-zero ``BlCrvAC``, ``BlSwpAC``, ``BlCrvAng`` (one problem per field, naming the first node), which the
+    aerodynamics does not model yet (it assumes the aerodynamic centre on the pitch axis)."""
+    r = _Rules()
+    for name in ("BlCrvAC", "BlSwpAC", "BlCrvAng"):
+        r.zero(f"aero_blade.{name}", getattr(spec.aero_blade, name), "aerodynamic centre on the pitch axis is assumed")
+    return r.problems
+
+
+def check_aero_centre_offsets(spec: TurbineSpec, source: str = "spec") -> TurbineSpec:
+    """Raise :class:`SpecError` when the AeroDyn blade has aerodynamic-centre offsets; return ``spec`` otherwise."""
+    problems = aero_centre_offsets_problems(spec)
+    if problems:
+        head = f"{source}: the aerodynamics cannot simulate this turbine yet ({len(problems)} problem(s))"
+        raise SpecError(head + "\n  " + "\n  ".join(problems), problems=problems)
+    return spec
 
 
 def validate(spec: TurbineSpec, source: str = "spec") -> TurbineSpec:

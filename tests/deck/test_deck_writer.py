@@ -7,6 +7,7 @@ import dataclasses
 import math
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -17,9 +18,18 @@ from harness.deck.crosscheck import crosscheck, read_fst_vt
 from harness.deck.fst_vt import DllController, WindFile, never
 from harness.deck.reader import read_deck
 from harness.deck.writer import DEFAULT_OUTLIST, write_deck
-from harness.errors import DeckError, KanewtError, SpecError
+from harness.errors import KanewtError, SpecError
+from harness.physics.inflow import write_turbsim
 from harness.spec import default_spec
-from harness.spec.cases import DOF_FLAGS, Case, Initial, Sim, Wind, builtin_case_names, case_from_deck, get_case
+from harness.spec.cases import (
+    DOF_FLAGS,
+    Case,
+    Initial,
+    builtin_case_names,
+    case_from_deck,
+    case_from_dict,
+    get_case,
+)
 from harness.spec.model import TurbineSpec, iter_fields
 
 RTOL = 1e-12
@@ -52,11 +62,23 @@ def field_differences(a: TurbineSpec, b: TurbineSpec) -> list[str]:
     return bad
 
 
+def expected_case(spec: TurbineSpec, case: Case) -> Case:
+    """The case the deck describes: a default reference height is written as the hub height it stands for."""
+    if case.wind.type != "turbsim" and case.wind.ref_height is None:
+        wind = dataclasses.replace(case.wind, ref_height=case.wind.reference_height(spec))
+        return dataclasses.replace(case, wind=wind)
+    return case
+
+
 def assert_round_trip(spec: TurbineSpec, case: Case, folder: Path) -> Path:
     fst = write_deck(spec, case, folder, root=case.name)
     deck = read_deck(fst)
     assert field_differences(expected_spec(spec, case), deck.spec) == []
-    assert case_from_deck(deck.case) == case
+    back = case_from_deck(deck.case)
+    # openfast_io writes each module's OutList in OpenFAST's channel-table order: the same channels, reordered.
+    assert sorted(back.outputs.channels) == sorted(case.outputs.channels)
+    back = dataclasses.replace(back, outputs=dataclasses.replace(back.outputs, channels=case.outputs.channels))
+    assert back == expected_case(spec, case)
     read_fst_vt(fst)  # openfast_io reads it without error
     assert crosscheck(fst, rtol=RTOL) == []  # ... and to the same values as kanewt
     return fst
@@ -72,26 +94,101 @@ def test_the_builtin_cases_are_the_four_references() -> None:
 
 
 _dt = st.sampled_from([0.001, 0.0025, 0.005, 0.01])
+#: Channels outside kanewt's standard set, of ElastoDyn, ServoDyn and AeroDyn (openfast_io's OutList tables).
+_EXTRA_CHANNELS = ("BldPitch2", "BldPitch3", "BlPitchC2", "BlPitchC3", "TipDzb2", "RootMyb2", "LSSGagMya",
+                   "YawBrTAxp", "RtAeroFyh", "B2N1Alpha", "B3N1Phi")
 
 
 @st.composite
-def cases(draw: st.DrawFn) -> Case:
+def wind_tables(draw: st.DrawFn) -> dict[str, Any]:
+    kind = draw(st.sampled_from(["steady", "uniform", "turbsim"]))
+    table: dict[str, Any] = {"type": kind, "direction_deg": draw(st.floats(-45, 45))}
+    if kind == "steady":
+        table.update(speed=draw(st.floats(0, 30)), shear_exp=draw(st.floats(0, 0.5)))
+    if kind != "turbsim":
+        table["ref_height"] = draw(st.one_of(st.none(), st.floats(30.0, 150.0)))
+    if kind == "uniform":
+        table.update(file="wind/step.wnd", ref_length=draw(st.floats(50.0, 200.0)))
+    if kind == "turbsim":
+        table["file"] = "box.bts"
+    return table
+
+
+@st.composite
+def control_tables(draw: st.DrawFn, dt: float) -> dict[str, Any]:
+    table: dict[str, Any] = {"VSContrl": draw(st.sampled_from([0, 1, 5])), "PCMode": draw(st.sampled_from([0, 5]))}
+    if 5 in table.values():
+        table.update(dll="lib/libctrl.so", dll_input="ctrl.in", dll_proc=draw(st.sampled_from(["DISCON", "ctrl_2"])),
+                     dll_dt=draw(st.one_of(st.none(), st.integers(1, 4).map(lambda k: k * dt))),
+                     dll_ramp=draw(st.booleans()), bp_cutoff=draw(st.floats(0.5, 9999.9)),
+                     nac_yaw_north=draw(st.floats(-180, 180)), individual_pitch=draw(st.booleans()))
+    return table
+
+
+@st.composite
+def output_tables(draw: st.DrawFn) -> dict[str, Any]:
+    nodes = draw(st.lists(st.integers(1, 19), min_size=0, max_size=9))
+    tower = draw(st.lists(st.integers(1, 9), min_size=0, max_size=9))
+    pool = [c for c in _EXTRA_CHANNELS if not (c[0] == "B" and c[2] == "N" and not nodes)]
+    return {"blade_nodes": nodes, "tower_nodes": tower,
+            "channels": draw(st.lists(st.sampled_from(pool), unique=True, max_size=4))}
+
+
+@st.composite
+def cases(draw: st.DrawFn) -> dict[str, Any]:
+    """A case in file form, with every table drawn; its files are written by :func:`write_case_files`."""
     dt = draw(_dt)
-    sim = Sim(tmax=draw(st.integers(1, 20000)) * dt, dt=dt, dt_out=draw(st.integers(1, 10)) * dt)
-    ini = Initial(OoPDefl=draw(st.floats(-5, 5)), IPDefl=draw(st.floats(-2, 2)), TTDspFA=draw(st.floats(-1, 1)),
-                  TTDspSS=draw(st.floats(-1, 1)), BlPitch=draw(st.floats(-5, 90)), Azimuth=draw(st.floats(0, 360)),
-                  NacYaw=draw(st.floats(-30, 30)), RotSpeed=draw(st.floats(0, 15)))
-    wind = Wind(speed=draw(st.floats(0, 30)), shear_exp=draw(st.floats(0, 0.5)),
-                direction_deg=draw(st.floats(-45, 45)))
-    dofs = {k: draw(st.booleans()) for k in DOF_FLAGS}
-    return Case(name="generated", wind=wind, aero_enabled=draw(st.booleans()), dofs=dofs, initial=ini,
-                vscontrl=draw(st.sampled_from([0, 1])), sim=sim, gravity=draw(st.floats(9.7, 9.9)))
+    sim = {"tmax": draw(st.integers(1, 20000)) * dt, "dt": dt, "dt_out": draw(st.integers(1, 10)) * dt}
+    ini = {"OoPDefl": draw(st.floats(-5, 5)), "IPDefl": draw(st.floats(-2, 2)), "TTDspFA": draw(st.floats(-1, 1)),
+           "TTDspSS": draw(st.floats(-1, 1)), "BlPitch": draw(st.floats(-5, 90)), "Azimuth": draw(st.floats(0, 360)),
+           "NacYaw": draw(st.floats(-30, 30)), "RotSpeed": draw(st.floats(0, 15))}
+    return {"name": "generated", "wind": draw(wind_tables()), "aero": {"enabled": draw(st.booleans())},
+            "dofs": {k: draw(st.booleans()) for k in DOF_FLAGS}, "initial": ini,
+            "control": draw(control_tables(dt)), "sim": sim, "gravity": draw(st.floats(9.7, 9.9)),
+            "outputs": draw(output_tables())}
+
+
+def write_case_files(folder: Path) -> None:
+    """The files the generated cases name: a uniform wind file, a small TurbSim box, a controller and its input."""
+    (folder / "wind").mkdir(parents=True, exist_ok=True)
+    (folder / "wind" / "step.wnd").write_text("! time speed dir vz hshear pl vshear gust\n0 10 0 0 0 0 0 0\n"
+                                              "40 16 0 0 0 0 0 0\n")
+    rng = np.random.default_rng(7)
+    velocity = 8.0 + rng.normal(0.0, 1.0, (20, 9, 9, 3))
+    write_turbsim(folder / "box.bts", velocity, dz=20.0, dy=20.0, dt=0.5, mean_speed=8.0, hub_height=90.0,
+                  z_bottom=10.0)
+    (folder / "lib").mkdir(exist_ok=True)
+    (folder / "lib" / "libctrl.so").write_bytes(b"not loaded by the deck reader or writer")
+    (folder / "ctrl.in").write_text("! controller input\n")
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(case=cases())
-def test_generated_cases_round_trip(case: Case, tmp_path_factory: pytest.TempPathFactory) -> None:
-    assert_round_trip(default_spec(), case, tmp_path_factory.mktemp("generated"))
+@given(doc=cases())
+def test_generated_cases_round_trip(doc: dict[str, Any], tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Every table of the case schema, wind files, the DLL block and the outputs included, survives the deck."""
+    folder = tmp_path_factory.mktemp("generated")
+    write_case_files(folder / "case")
+    case = case_from_dict(doc, "generated", folder / "case")
+    fst = assert_round_trip(default_spec(), case, folder / "deck")
+    vt = read_fst_vt(fst)
+    assert vt["InflowWind"]["WindType"] == case.wind.inflowwind_type
+    assert (vt["ServoDyn"]["PCMode"], vt["ServoDyn"]["VSContrl"]) == (case.control.PCMode, case.control.VSContrl)
+
+
+def test_case_outputs_are_the_deck_outputs(tmp_path: Path) -> None:
+    """BlOutNd/TwOutNd and the OutLists follow ``[outputs]``: the standard channels for the listed nodes plus the
+    extra channels, each in its module."""
+    base = get_case("rated_steady")
+    case = dataclasses.replace(base, outputs=dataclasses.replace(base.outputs, blade_nodes=(2, 19), tower_nodes=(3,),
+                                                                  channels=("BldPitch2", "B1N2Fx", "RtAeroFyh")))
+    vt = read_fst_vt(write_deck(default_spec(), case, tmp_path))
+    ad = vt["AeroDyn"]
+    assert (ad["NBlOuts"], [int(k) for k in ad["BlOutNd"]], ad["NTwOuts"], ad["NumTwrNds"]) == (2, [2, 19], 1, 3)
+    assert ad["TwrElev"] == [0.0, 43.8, 87.6]  # the nodes AeroDyn requires for TwOutNd, along the ElastoDyn tower
+    written = deck_channels(tmp_path)
+    assert "B1N2Fx" in written["AeroDyn"] and "B1N3Fx" not in written["AeroDyn"]  # 2 nodes: B1N1.., B1N2..
+    assert "BldPitch2" in written["ElastoDyn"] and "RtAeroFyh" in written["AeroDyn"]
+    assert read_deck(tmp_path / "kanewt.fst").case.outputs["channels"] == ["BldPitch2", "RtAeroFyh"]
 
 
 def test_generated_spec_changes_round_trip(tmp_path: Path) -> None:
@@ -130,6 +227,7 @@ def test_reference_settings(tmp_path: Path) -> None:
     assert ad["BlOutNd"] == ["3", "5", "7", "9", "11", "13", "15", "17", "18"]
     assert (srv["VSContrl"], srv["YCMode"], srv["YawSpr"], srv["YawDamp"]) == (1, 0, 9.02832e9, 1.916e7)
     assert vt["InflowWind"]["WindType"] == 1 and vt["InflowWind"]["RefHt"] == 90.0
+    assert [float(z) for z in vt["InflowWind"]["WindVziList"]] == [90.0]
 
 
 def written_channels(path: Path) -> list[str]:
@@ -176,6 +274,9 @@ def test_bad_inputs_are_refused(tmp_path: Path) -> None:
     spec, case = default_spec(), get_case("rated_steady")
     with pytest.raises(KanewtError, match="blade_out_nodes .*1..19"):
         write_deck(spec, case, tmp_path / "a", blade_out_nodes=(3, 25))
+    with pytest.raises(KanewtError, match="'Wind1VelQ' is not an output"):
+        write_deck(spec, dataclasses.replace(case, outputs=dataclasses.replace(case.outputs, channels=("Wind1VelQ",))),
+                   tmp_path / "e")
     with pytest.raises(KanewtError, match="root name 'a b'"):
         write_deck(spec, case, tmp_path / "b", root="a b")
     renamed = spec.replace(airfoils=[dataclasses.replace(spec.airfoils[0], name="../x"), *spec.airfoils[1:]])
@@ -187,23 +288,25 @@ def test_bad_inputs_are_refused(tmp_path: Path) -> None:
 
 
 def test_wind_file_and_dll_hooks(tmp_path: Path) -> None:
-    """WindType 2/3 file paths and the Bladed-DLL controller fields, as ServoDyn/InflowWind read them."""
-    (tmp_path / "step.wnd").write_text("! uniform wind\n0 10 0 0 0 0 0 0\n")
-    (tmp_path / "libdiscon.so").write_bytes(b"")
-    (tmp_path / "DISCON.IN").write_text("")
+    """WindType 2/3 file paths and the Bladed-DLL controller fields given explicitly, as ServoDyn/InflowWind
+    read them; kanewt's reader reads the decks back to file-wind and DLL cases."""
+    write_case_files(tmp_path)
     spec, case = default_spec(), get_case("rated_steady")
-    vt = read_fst_vt(write_deck(spec, case, tmp_path / "u", wind_file=WindFile("uniform", tmp_path / "step.wnd")))
+    vt = read_fst_vt(write_deck(spec, case, tmp_path / "u", wind_file=WindFile("uniform", tmp_path / "wind/step.wnd")))
     ifw = vt["InflowWind"]
-    assert ifw["WindType"] == 2 and Path(ifw["FileName_Uni"]) == (tmp_path / "step.wnd").resolve()
+    assert ifw["WindType"] == 2 and Path(ifw["FileName_Uni"]) == tmp_path / "wind" / "step.wnd"
     assert (ifw["RefHt_Uni"], ifw["RefLength"]) == (90.0, 126.0)  # RefLength: the rotor diameter 2 TipRad
-    vt = read_fst_vt(write_deck(spec, case, tmp_path / "t", wind_file=WindFile("turbsim", tmp_path / "x.bts"),
-                                dll=DllController(tmp_path / "libdiscon.so", tmp_path / "DISCON.IN")))
-    assert vt["InflowWind"]["WindType"] == 3 and Path(vt["InflowWind"]["FileName_BTS"]).name == "x.bts"
+    dll = DllController(tmp_path / "lib" / "libctrl.so", tmp_path / "ctrl.in")
+    fst = write_deck(spec, case, tmp_path / "t", wind_file=WindFile("turbsim", tmp_path / "box.bts"), dll=dll)
+    vt = read_fst_vt(fst)
+    assert vt["InflowWind"]["WindType"] == 3 and Path(vt["InflowWind"]["FileName_BTS"]).name == "box.bts"
+    assert [float(z) for z in vt["InflowWind"]["WindVziList"]] == [90.0]  # Wind1Vel* at the TurbSim file's hub height
     srv = vt["ServoDyn"]
-    assert (srv["PCMode"], srv["VSContrl"], srv["DLL_ProcName"]) == (5, 5, "DISCON")
-    assert Path(srv["DLL_FileName"]) == (tmp_path / "libdiscon.so").resolve()
-    with pytest.raises(DeckError, match="WindType = 1"):
-        read_deck(tmp_path / "t" / "kanewt.fst")  # kanewt's reader models steady wind only
+    assert (srv["PCMode"], srv["VSContrl"], srv["DLL_ProcName"], srv["DLL_DT"].strip('"')) == (5, 5, "DISCON", "default")
+    assert Path(srv["DLL_FileName"]) == tmp_path / "lib" / "libctrl.so"
+    back = case_from_deck(read_deck(fst).case)
+    assert (back.wind.type, back.wind.path, back.wind.speed) == ("turbsim", tmp_path / "box.bts", None)
+    assert (back.control.dll, back.control.dll_input) == (str(tmp_path / "lib" / "libctrl.so"), tmp_path / "ctrl.in")
 
 
 def test_never_is_after_the_run() -> None:
