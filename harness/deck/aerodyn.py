@@ -33,9 +33,9 @@ from typing import Any
 
 import numpy as np
 
+import harness.spec.model as m
 from harness.deck.lines import DeckFile, to_bool, to_float, to_float_or_default, to_int, tokens, unquote
 from harness.errors import DeckError
-from harness.spec import model as m
 
 #: AirfoilInfo.f90 ReadAFfile: the unsteady-aerodynamics coefficients of a table, each optional.
 UA_COEFFICIENTS = ("alpha0", "alpha1", "alpha2", "alphaUpper", "alphaLower", "eta_e", "C_nalpha", "C_lalpha", "T_f0",

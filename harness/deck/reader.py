@@ -29,13 +29,13 @@ from typing import Any
 
 import numpy as np
 
+import harness.spec.model as m
 from harness.deck.aerodyn import read_aerodyn, resolve
 from harness.deck.channels import extra_channels
 from harness.deck.inflowwind import read_inflowwind
 from harness.deck.lines import DeckFile, to_float, to_float_or_default, to_int
 from harness.deck.servodyn import read_servodyn
 from harness.errors import DeckError
-from harness.spec import model as m
 
 ED_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "PitchDOF", "TeetDOF", "DrTrDOF", "GenDOF", "YawDOF",
                 "TwFADOF1", "TwFADOF2", "TwSSDOF1", "TwSSDOF2", "PtfmSgDOF", "PtfmSwDOF", "PtfmHvDOF",

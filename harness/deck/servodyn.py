@@ -25,6 +25,8 @@ from typing import Any
 
 from harness.deck.aerodyn import resolve
 from harness.deck.lines import DeckFile, to_float, to_float_or_default, tokens, unquote
+from harness.errors import KanewtError
+from harness.spec.case_parts import ROSCO
 
 #: Bladed-interface records kanewt leaves at 0, with their ServoDyn names (BladedInterface.f90, Fill_avrSWAP).
 _ZERO_RECORDS = (("Ptch_SetPnt", 5), ("Ptch_Min", 6), ("Ptch_Max", 7), ("PtchRate_Min", 8), ("PtchRate_Max", 9),
@@ -132,9 +134,21 @@ def _bladed_interface(d: DeckFile, uses_dll: bool) -> dict[str, Any]:
                       str(ntrq))
     library = resolve(d, names["DLL_FileName"], "the controller library", "DLL_FileName")
     infile = resolve(d, names["DLL_InFile"], "the controller input file", "DLL_InFile")
-    return {"dll": os.path.abspath(library), "dll_input": os.path.abspath(infile), "dll_proc": names["DLL_ProcName"],
+    return {"dll": _library(library), "dll_input": os.path.abspath(infile), "dll_proc": names["DLL_ProcName"],
             "dll_dt": dll_dt, "dll_ramp": ramp, "bp_cutoff": cutoff, "nac_yaw_north": north,
             "individual_pitch": ptch == 1}
+
+
+def _library(path: Path) -> str:
+    """``"rosco"`` when ``path`` is the library of the installed ``rosco`` package (the same file, e.g. through a
+    link, :func:`harness.physics.controller.rosco.find_rosco`), else its absolute path."""
+    from harness.physics.controller.rosco import find_rosco
+
+    try:
+        rosco = find_rosco(require_version=None).library
+    except KanewtError:
+        return os.path.abspath(path)
+    return ROSCO if rosco.is_file() and os.path.samefile(rosco, path) else os.path.abspath(path)
 
 
 def read_servodyn(path: Path, dt: float, tmax: float) -> dict[str, Any]:
