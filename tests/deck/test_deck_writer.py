@@ -302,7 +302,8 @@ def test_wind_file_and_dll_hooks(tmp_path: Path) -> None:
     assert vt["InflowWind"]["WindType"] == 3 and Path(vt["InflowWind"]["FileName_BTS"]).name == "box.bts"
     assert [float(z) for z in vt["InflowWind"]["WindVziList"]] == [90.0]  # Wind1Vel* at the TurbSim file's hub height
     srv = vt["ServoDyn"]
-    assert (srv["PCMode"], srv["VSContrl"], srv["DLL_ProcName"], srv["DLL_DT"].strip('"')) == (5, 5, "DISCON", "default")
+    assert (srv["PCMode"], srv["VSContrl"], srv["DLL_ProcName"]) == (5, 5, "DISCON")
+    assert srv["DLL_DT"].strip('"') == "default"
     assert Path(srv["DLL_FileName"]) == tmp_path / "lib" / "libctrl.so"
     back = case_from_deck(read_deck(fst).case)
     assert (back.wind.type, back.wind.path, back.wind.speed) == ("turbsim", tmp_path / "box.bts", None)
