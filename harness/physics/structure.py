@@ -293,5 +293,5 @@ def turbine_parameters(spec: TurbineSpec) -> TurbineParameters:
         nac_mass=ms.NacMass, nacd2_iner=ms.NacYIner - ms.NacMass * (nac.NacCMxn**2 + nac.NacCMyn**2),
         yaw_br_mass=ms.YawBrMass, rot_mass=rot_mass, rot_iner=rot_iner, twr_top_mass=twr_top_mass,
         turb_mass=twr_top_mass + tower.mass,
-        hub_height=spec.tower.TowerHt + nac.Twr2Shft + nac.OverHang * float(np.sin(tilt)),
+        hub_height=spec.hub_height,
     )

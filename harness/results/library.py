@@ -38,6 +38,7 @@ from harness.results.out import read_out, write_out
 from harness.results.reference import load_reference as load_package_reference
 from harness.results.reference import reference_case_config, reference_cases
 from harness.results.result import Result
+from harness.spec.model import TurbineSpec
 
 __all__ = ["REFS_ENV", "ReferenceEntry", "user_reference_dirs", "reference_entries", "find_reference",
            "load_reference", "store_reference", "comparable_settings"]
@@ -66,10 +67,19 @@ class ReferenceEntry:
         return f"{self.source} reference {self.case} ({self.location})"
 
 
-def comparable_settings(settings: dict[str, Any]) -> dict[str, Any]:
-    """A case in file form without what a reference may differ in: the record length ``sim.tmax``."""
+def comparable_settings(settings: dict[str, Any], hub_height: float | None = None) -> dict[str, Any]:
+    """A case in file form without what a reference may differ in: the record length ``sim.tmax`` and the
+    output selection ``[outputs]``. A default wind reference height (None) is the hub height; a steady wind
+    without shear does not depend on its reference height, which is then left out."""
     doc = json.loads(json.dumps(settings))
     (doc.get("sim") or {}).pop("tmax", None)
+    doc.pop("outputs", None)
+    doc.pop("name", None)
+    wind = doc.get("wind") or {}
+    if wind.get("type", "steady") == "steady" and not wind.get("shear_exp"):
+        wind.pop("ref_height", None)
+    elif wind.get("ref_height") is None and wind.get("type") != "turbsim" and hub_height is not None:
+        wind["ref_height"] = hub_height
     return doc
 
 
@@ -180,17 +190,21 @@ def reference_entries(refs: str | os.PathLike[str] | None = None) -> list[Refere
 
 
 # ----------------------------------------------------------------------------------------------- lookup
-def find_reference(case_name: str, spec_hash: str | None = None, settings: dict[str, Any] | None = None,
+def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: dict[str, Any] | None = None,
                    refs: str | os.PathLike[str] | None = None) -> ReferenceEntry:
-    """The first reference of ``case_name`` made for turbine ``spec_hash`` (default: the embedded turbine)
-    with case settings equal to ``settings`` (when given) except the record length.
+    """The first reference of ``case_name`` made for turbine ``spec`` (default: the embedded turbine) with case
+    settings equal to ``settings`` (when given) except the record length and the output selection.
 
     Raises:
         CaseError: no reference of that name, or none that matches (the message says what differs and
             how to make one with ``kanewt reference make``).
     """
-    want_spec = spec_hash or _default_spec_hash()
-    want = comparable_settings(settings) if settings is not None else None
+    from harness.spec import default_spec
+    from harness.spec import spec_hash as hash_of
+
+    spec = spec or default_spec()
+    want_spec = hash_of(spec)
+    want = comparable_settings(settings, spec.hub_height) if settings is not None else None
     same_name = [e for e in reference_entries(refs) if e.case == case_name]
     hint = f"make one with `kanewt reference make --case {case_name}` (needs an OpenFAST executable)"
     if not same_name:
@@ -201,8 +215,8 @@ def find_reference(case_name: str, spec_hash: str | None = None, settings: dict[
             reasons.append(f"{entry.describe()} is for turbine {entry.spec_hash()}, not {want_spec}")
             continue
         have = entry.settings()
-        if want is not None and have is not None and comparable_settings(have) != want:
-            diff = _first_difference(comparable_settings(have), want)
+        if want is not None and have is not None and comparable_settings(have, spec.hub_height) != want:
+            diff = _first_difference(comparable_settings(have, spec.hub_height), want)
             reasons.append(f"{entry.describe()} was run with other case settings ({diff})")
             continue
         return entry
@@ -217,10 +231,10 @@ def _first_difference(have: Any, want: Any, path: str = "") -> str:
     return f"{path}: reference {have!r}, case {want!r}"
 
 
-def load_reference(case_name: str, spec_hash: str | None = None, settings: dict[str, Any] | None = None,
+def load_reference(case_name: str, spec: TurbineSpec | None = None, settings: dict[str, Any] | None = None,
                    refs: str | os.PathLike[str] | None = None) -> Result:
     """Load the matching reference (see :func:`find_reference`); its metadata names the source."""
-    entry = find_reference(case_name, spec_hash, settings, refs)
+    entry = find_reference(case_name, spec, settings, refs)
     result = entry.load()
     result.metadata["reference_source"] = entry.describe()
     return result

@@ -101,17 +101,12 @@ class Wind:
 
     def reference_height(self, spec: TurbineSpec) -> float | None:
         """InflowWind's ``RefHt`` (steady) or ``RefHt_Uni`` (uniform) in m: ``ref_height``, by default the hub
-        height ``TowerHt + Twr2Shft + OverHang sin(ShftTilt)`` (ElastoDyn's ``HubHt``, taken from
-        :func:`harness.physics.structure.turbine_parameters`). None for a TurbSim file, whose reference
-        height is the file's own (InflowWind_Subs.f90 reads ``RefHt`` for ``WindType = 1`` only).
+        height (ElastoDyn's ``HubHt``, :attr:`TurbineSpec.hub_height`). None for a TurbSim file, whose
+        reference height is the file's own (InflowWind_Subs.f90 reads ``RefHt`` for ``WindType = 1`` only).
         """
         if self.type == "turbsim":
             return None
-        if self.ref_height is not None:
-            return self.ref_height
-        from harness.physics.structure import turbine_parameters
-
-        return float(turbine_parameters(spec).hub_height)
+        return spec.hub_height if self.ref_height is None else self.ref_height
 
     def to_dict(self) -> dict[str, Any]:
         values = {"speed": self.speed, "shear_exp": self.shear_exp, "direction_deg": self.direction_deg,

@@ -15,6 +15,7 @@ what the 16-DOF model of the paper assumes.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -189,6 +190,12 @@ class TurbineSpec:
     aero_blade: AeroBlade
     airfoils: list[Airfoil]
     aero: AeroOptions
+
+    @property
+    def hub_height(self) -> float:
+        """ElastoDyn's ``HubHt`` (m): ``TowerHt + Twr2Shft + OverHang sin(ShftTilt)`` (ElastoDyn_IO.f90 summary)."""
+        nac = self.nacelle
+        return self.tower.TowerHt + nac.Twr2Shft + nac.OverHang * math.sin(math.radians(nac.ShftTilt))
 
     def replace(self, **changes: Any) -> TurbineSpec:
         """A copy with some sections replaced, e.g. ``spec.replace(drivetrain=dataclasses.replace(...))``."""

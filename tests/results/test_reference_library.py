@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -21,7 +22,10 @@ from harness.results.reference import load_reference as load_package_reference
 from harness.spec import default_spec, spec_hash
 from harness.spec.cases import get_case
 
-DEFAULT_HASH = spec_hash(default_spec())
+DEFAULT = default_spec()
+DEFAULT_HASH = spec_hash(DEFAULT)
+OTHER = DEFAULT.replace(drivetrain=dataclasses.replace(DEFAULT.drivetrain, DTTorDmp=1.0e7))
+OTHER_HASH = spec_hash(OTHER)
 
 
 @pytest.fixture(autouse=True)
@@ -36,20 +40,20 @@ def _short_result(case: str = "free_decay_parked"):
 
 def test_package_reference_found_for_the_default_turbine() -> None:
     case = get_case("rated_steady")
-    entry = find_reference("rated_steady", DEFAULT_HASH, case.to_dict())
+    entry = find_reference("rated_steady", DEFAULT, case.to_dict())
     assert entry.source == "package"
-    ref = load_reference("rated_steady", DEFAULT_HASH, case.with_sim(tmax=20.0).to_dict())
+    ref = load_reference("rated_steady", DEFAULT, case.with_sim(tmax=20.0).to_dict())
     assert ref.n_samples == 10001 and "package" in ref.metadata["reference_source"]
 
 
 def test_other_turbine_or_settings_are_refused_naming_the_difference() -> None:
     case = get_case("rated_steady")
-    with pytest.raises(CaseError, match="is for turbine .*, not 0123456789abcdef.*kanewt reference make"):
-        find_reference("rated_steady", "0123456789abcdef", case.to_dict())
+    with pytest.raises(CaseError, match=f"is for turbine {DEFAULT_HASH}, not {OTHER_HASH}.*kanewt reference make"):
+        find_reference("rated_steady", OTHER, case.to_dict())
     changed = case.to_dict()
     changed["wind"]["speed"] = 12.0
     with pytest.raises(CaseError, match=r"other case settings \(wind.speed: reference 11.4, case 12.0\)"):
-        find_reference("rated_steady", DEFAULT_HASH, changed)
+        find_reference("rated_steady", DEFAULT, changed)
     with pytest.raises(CaseError, match="no OpenFAST reference for case 'no_such_case'"):
         find_reference("no_such_case")
 
@@ -61,33 +65,33 @@ def test_user_reference_round_trip_and_search_order(tmp_path: Path, monkeypatch:
                              {"openfast_version": "v5.0.0"})
     assert folder == tmp_path / "refs" / "free_decay_parked" / DEFAULT_HASH
     assert {p.name for p in folder.iterdir()} == {"free_decay_parked.out.gz", "case.json", "reference.json"}
-    entry = find_reference("free_decay_parked", DEFAULT_HASH, case, refs=tmp_path / "refs")
+    entry = find_reference("free_decay_parked", DEFAULT, case, refs=tmp_path / "refs")
     assert entry.source == "user"                      # user folders come before the package data
     loaded = entry.load()
     np.testing.assert_allclose(loaded["OoPDefl1"], result["OoPDefl1"], rtol=1e-6, atol=1e-12)
     assert loaded.metadata["openfast_version"] == "v5.0.0"
     monkeypatch.setenv(REFS_ENV, str(tmp_path / "refs"))
-    assert find_reference("free_decay_parked", DEFAULT_HASH, case).source == "user"
+    assert find_reference("free_decay_parked", DEFAULT, case).source == "user"
 
 
 def test_user_reference_for_another_turbine_is_found_by_its_hash(tmp_path: Path) -> None:
     case = get_case("free_decay_parked").to_dict()
-    store_reference(_short_result(), case, "other", "feedfacefeedface", tmp_path)
-    assert find_reference("free_decay_parked", "feedfacefeedface", case, refs=tmp_path).source == "user"
-    assert find_reference("free_decay_parked", DEFAULT_HASH, case, refs=tmp_path).source == "package"
+    store_reference(_short_result(), case, "other", OTHER_HASH, tmp_path)
+    assert find_reference("free_decay_parked", OTHER, case, refs=tmp_path).source == "user"
+    assert find_reference("free_decay_parked", DEFAULT, case, refs=tmp_path).source == "package"
 
 
 def test_an_interrupted_store_is_never_found(tmp_path: Path) -> None:
     case = get_case("free_decay_parked").to_dict()
-    folder = store_reference(_short_result(), case, "other", "feedfacefeedface", tmp_path)
+    folder = store_reference(_short_result(), case, "other", OTHER_HASH, tmp_path)
     (folder / "reference.json").unlink()
     with pytest.raises(CaseError, match="is for turbine"):
-        find_reference("free_decay_parked", "feedfacefeedface", case, refs=tmp_path)
+        find_reference("free_decay_parked", OTHER, case, refs=tmp_path)
 
 
 def test_damaged_user_reference_names_the_file(tmp_path: Path) -> None:
     case = get_case("free_decay_parked").to_dict()
-    folder = store_reference(_short_result(), case, "other", "feedfacefeedface", tmp_path)
+    folder = store_reference(_short_result(), case, "other", OTHER_HASH, tmp_path)
     (folder / "reference.json").write_text("{not json")
     with pytest.raises(Exception, match="reference.json:1: invalid JSON"):
         reference_entries(tmp_path)
