@@ -39,6 +39,9 @@ class Backend:
     simulate: Callable[[TurbineSpec, Case, SimOptions], Result]
     version: Callable[[], str]
     modes: Callable[..., Any] | None = None
+    #: ``campbell(spec, case, rpms, n_azimuth, options=None) -> [[CampbellMode, ...] per rpm]``: the modes of the
+    #: periodic linearization after MBC3 (``harness.run.campbell``); ``None``: the backend cannot do it.
+    campbell: Callable[..., list[list[Any]]] | None = None
 
 
 def _collect() -> tuple[dict[str, Backend], dict[str, str]]:
