@@ -27,8 +27,8 @@ Linearization: ``A_k`` by :func:`backends.kane_native.linearize.state_matrix` (c
 relative) of the compiled model (:class:`~backends.kane_native.fast.FastKane`) at the operating point of each
 azimuth, blade-1 azimuth ``psi_k = q_GeAz + q_DrTr + AzimB1Up + pi/2`` (ElastoDyn's ``LSSTipPxa``, the ``.lin``
 header's ``Azimuth``), ``psi_k = psi_0 + 2 pi k / N`` in the direction of rotation. The parked rotor
-(``RotSpeed = 0``) is linearized once at its initial state with zero deflections, as ``CalcSteady`` does
-(``FAST_Subs.f90``: ``NLinTimes = 1`` when ``RotSpeed = 0``) and as ``kanewt modes`` does.
+(``RotSpeed = 0``) is linearized once at its initial state with zero deflections, as ``kanewt modes`` does and
+as OpenFAST does with ``LinTimes = 0`` (:mod:`backends.openfast.campbell`); no static equilibrium is sought.
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 The deck is written by :mod:`harness.deck.writer`; the executable is found through the backend option
 ``exe``, the environment variable ``KANEWT_OPENFAST`` or ``openfast`` on ``PATH``
-(:mod:`backends.openfast.executable`). Linearization (``modes``) is not provided yet: OpenFAST's ``.lin``
-files would be read by ``harness.physics.modal.lin_files``.
+(:mod:`backends.openfast.executable`). ``campbell``: OpenFAST's own ``CalcSteady`` linearization, its ``.lin``
+files read by ``harness.physics.modal.lin_files`` (:mod:`backends.openfast.campbell`).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ if TYPE_CHECKING:
 
 
 def backends() -> list[Backend]:
+    from backends.openfast.campbell import campbell_for_case
     from backends.openfast.executable import version
     from backends.openfast.run import simulate
     from harness.run.registry import Backend
@@ -22,4 +23,4 @@ def backends() -> list[Backend]:
     return [Backend(
         name="openfast",
         description="OpenFAST v5 (ElastoDyn, AeroDyn, InflowWind, ServoDyn) on the deck kanewt writes for the case",
-        simulate=simulate, version=version)]
+        simulate=simulate, version=version, campbell=campbell_for_case)]

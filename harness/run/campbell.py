@@ -33,7 +33,7 @@ from harness.run.registry import get_backend
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
-__all__ = ["CampbellRun", "campbell_case", "modes_to_json", "parse_rpms", "run_campbell"]
+__all__ = ["CampbellRun", "NamedSeries", "campbell_case", "modes_to_json", "parse_rpms", "run_campbell"]
 
 SCHEMA = "kanewt-campbell-1"
 MAX_AZIMUTHS = 360
@@ -92,6 +92,16 @@ def modes_to_json(modes: Sequence[CampbellMode]) -> list[dict[str, Any]]:
              "participation": {k: round(v, 6) for k, v in m.participation.items() if v >= 1e-3}} for m in modes]
 
 
+@dataclass(frozen=True)
+class NamedSeries:
+    """The modes of one name over the rotor speeds of a run (``nan`` where absent)."""
+
+    name: str
+    description: str
+    natural_frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+
+
 @dataclass
 class CampbellRun:
     """One backend's Campbell diagram: the mode sets per rotor speed and the tracks through them."""
@@ -106,7 +116,23 @@ class CampbellRun:
 
     @property
     def tracks(self) -> list[ModeTrack]:
+        """Modes followed from one rotor speed to the next by their participation vectors (MAC)."""
         return track_modes(self.rpms, self.modes)
+
+    def by_name(self) -> list[NamedSeries]:
+        """One series per mode name (names are unique at each rotor speed, :func:`identify_modes`), ordered by
+        frequency at the first speed where the name appears; ``nan`` where a speed has no mode of that name."""
+        names: dict[str, tuple[int, float, str]] = {}
+        for i, ms in enumerate(self.modes):
+            for m in ms:
+                names.setdefault(m.name, (i, m.natural_frequency_hz, m.description))
+        nan = float("nan")
+        out = []
+        for name, (_, _, text) in sorted(names.items(), key=lambda kv: (kv[1][1], kv[1][0])):
+            found = [{m.name: m for m in ms}.get(name) for ms in self.modes]
+            out.append(NamedSeries(name, text, np.array([m.natural_frequency_hz if m else nan for m in found]),
+                                   np.array([m.damping_ratio if m else nan for m in found])))
+        return out
 
     def to_json(self) -> dict[str, Any]:
         """Frequencies and damping ratios per mode per rotor speed (tracks) and the raw mode sets."""
@@ -115,6 +141,9 @@ class CampbellRun:
                    "damping_ratio": [_finite(x) for x in t.damping_ratio], "names": t.names} for t in self.tracks]
         return {"schema": SCHEMA, "backend": self.backend, "case": self.case, "n_azimuth": self.n_azimuth,
                 "rotor_speed_rpm": self.rpms, "wall_time_s": self.wall_time_s, "metadata": self.metadata,
+                "modes_by_name": [{"name": n.name, "description": n.description,
+                                   "natural_frequency_hz": [_finite(x) for x in n.natural_frequency_hz],
+                                   "damping_ratio": [_finite(x) for x in n.damping_ratio]} for n in self.by_name()],
                 "tracks": tracks,
                 "points": [{"rotor_speed_rpm": r, "modes": modes_to_json(ms)} for r, ms in zip(self.rpms, self.modes,
                                                                                             strict=True)]}
