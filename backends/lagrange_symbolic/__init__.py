@@ -19,6 +19,14 @@ def backends() -> list[Backend]:
     from harness.results import kanewt_version
     from harness.run.registry import Backend
 
+    def campbell(backend: str, method: str, allowed: tuple[str, ...]):
+        def run(spec, case, rpms, n_azimuth=36, *, options=None):
+            from backends.lagrange_symbolic.campbell import campbell_function
+
+            return campbell_function(backend, method, allowed)(spec, case, rpms, n_azimuth, options=options)
+
+        return run
+
     def lagrange(spec, case, options):
         from backends.lagrange_symbolic.simulate import simulate_case
 
@@ -34,8 +42,10 @@ def backends() -> list[Backend]:
     return [
         Backend(name="lagrange_symbolic",
                 description="ElastoDyn-class model derived symbolically by Euler-Lagrange (symengine or sympy)",
-                simulate=lagrange, version=kanewt_version),
+                simulate=lagrange, version=kanewt_version,
+                campbell=campbell("lagrange_symbolic", "lagrange_se", ("lagrange", "lagrange_se"))),
         Backend(name="kane_symbolic",
                 description="ElastoDyn-class model derived symbolically by Kane's method (symengine or sympy)",
-                simulate=kane, version=kanewt_version),
+                simulate=kane, version=kanewt_version,
+                campbell=campbell("kane_symbolic", "kane_se", ("kane", "kane_se"))),
     ]

@@ -39,8 +39,8 @@ from harness.verify.compare import (
     Outcome,
     compare,
     comparison_document,
-    drift_outcomes,
 )
+from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["REPORT_FORMAT", "Entry", "CaseReport", "build_case_report", "build_index", "read_case_summary"]
