@@ -1,7 +1,8 @@
 """kane_native's Campbell diagram against OpenFAST v5's periodic linearization (issue 17's verification).
 
 * 6 rpm: the shared ``campbell_6rpm/freq.txt`` (15 modes, no names): every mode below 3 Hz within 1 % in
-  frequency and 0.5 percentage points in damping ratio (the issue's target); measured 0.008 % and 0.0005 pp.
+  frequency and 0.5 percentage points in damping ratio (the issue's target); measured 0.0077 % and 0.00044 pp,
+  the rounding of the file's 4 and 3 printed decimals.
 * The other speeds: ``reference/campbell/openfast_<rpm>rpm.json`` (OpenFAST's own CalcSteady linearization at
   0, 3, 6, 9 and 12.1 rpm, written by ``scripts/campbell_reference.py``), paired by mode name.
 * Parked (0 rpm): identical to ``kanewt modes`` (the single-azimuth linearization of today's command).
@@ -30,7 +31,9 @@ from harness.verify.campbell import (
 CASE = "free_decay_parked"
 STORED_RPMS = (0.0, 3.0, 6.0, 9.0, 12.1)
 # measured worst |f/f_ref - 1| and |zeta - zeta_ref| (percentage points) over the modes below 3 Hz
-MEASURED = {0.0: (2.0e-5, 1e-4), 3.0: (1e-4, 1e-3), 6.0: (8.5e-5, 1e-3), 9.0: (1e-4, 1e-3), 12.1: (1e-4, 1e-3)}
+# (3 rpm: F1 BW at 0.6187 Hz and the drivetrain mode at 0.6212 Hz nearly coincide and share their damping)
+MEASURED = {0.0: (1.8e-5, 3e-5), 3.0: (4.2e-5, 3.6e-3), 6.0: (1.9e-5, 3.1e-4), 9.0: (2.5e-5, 1.7e-4),
+            12.1: (2.1e-5, 1.3e-4)}
 _CACHE: dict[float, PeriodicLinearization] = {}
 
 
@@ -51,7 +54,7 @@ def test_6rpm_meets_the_issue_target_against_freq_txt() -> None:
     for r in checked:
         assert abs(r.frequency_rel_error) <= FREQ_REL_TOL, r
         assert abs(r.damping_error_pp) <= 100 * DAMPING_TOL, r
-    # and far inside it: measured 8.2e-5 (TSS1, 0.31386 against the printed 0.3139) and 5e-4 pp (print digits)
+    # and far inside it: measured 7.7e-5 (TSS1, 0.313924 against the printed 0.3139) and 4.4e-4 pp (print digits)
     assert max(abs(r.frequency_rel_error) for r in rows) < 2e-4
     assert max(abs(r.damping_error_pp) for r in rows) < 2e-3
     assert all(r.name is not None for r in rows)             # every OpenFAST mode is paired
