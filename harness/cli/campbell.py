@@ -55,8 +55,8 @@ def _comparison_lines(comparisons: list[Any]) -> list[str]:
             lines.append(f"{c.rpm:g} rpm vs {c.source}: no reference mode below the frequency limit")
             continue
         lines.append(f"{c.rpm:g} rpm vs {c.source}: {verdict} ({len(c.checked)} modes below 3 Hz; worst frequency "
-                     f"{100 * c.worst_frequency_rel_error:.3f} % ({worst_f.name}), worst damping "
-                     f"{c.worst_damping_error_pp:.3f} pp ({worst_z.name}); targets 1 %, 0.5 pp)")
+                     f"{100 * c.worst_frequency_rel_error:.4f} % ({worst_f.name}), worst damping "
+                     f"{c.worst_damping_error_pp:.4f} pp ({worst_z.name}); targets 1 %, 0.5 pp)")
     return lines
 
 

@@ -114,10 +114,11 @@ def campbell_figure(runs: Sequence[CampbellRun | Mapping[str, Any]],
     top = 0.0
     for d in diagrams:
         if d.is_openfast:
-            style = {"color": "black", "marker": "o", "markerfacecolor": "none", "markersize": 7}
+            style = {"color": "black", "marker": "o", "markerfacecolor": "none", "markersize": 7, "zorder": 2}
         else:
             k = others.index(d)
-            style = {"color": _COLORS[k % len(_COLORS)], "marker": _MARKERS[(k + 1) % len(_MARKERS)], "markersize": 4}
+            style = {"color": _COLORS[k % len(_COLORS)], "marker": _MARKERS[(k + 1) % len(_MARKERS)], "markersize": 4,
+                     "zorder": 3}
         for j, name in enumerate(d.names):
             f = d.freq[name]
             ax.plot(d.rpms, f, linestyle="-", linewidth=0.7, label=d.label if j == 0 else None, **style)
