@@ -16,9 +16,10 @@ import pytest
 pin = pytest.importorskip("pinocchio")
 
 from backends.kane_native.frames import to_iec  # noqa: E402
-from backends.kane_native.model import I_DRTR, I_GEAZ, I_YAW, KaneModel  # noqa: E402
+from backends.kane_native.model import KaneModel  # noqa: E402
 from harness.physics.structure import turbine_parameters  # noqa: E402
 from harness.spec import default_spec  # noqa: E402
+from harness.spec.dofs import I_DRTR, I_GEAZ, I_YAW  # noqa: E402
 
 
 def _rot_y(theta: float) -> np.ndarray:

@@ -27,7 +27,7 @@ import numpy as np
 
 from backends.kane_native.fast import FastKane
 from backends.kane_native.linearize import state_matrix
-from backends.kane_native.model import DOF_NAMES, KaneModel
+from backends.kane_native.model import KaneModel
 from backends.kane_native.simulate import build
 from harness.errors import CaseError
 from harness.physics.modal.campbell import CampbellMode
@@ -35,6 +35,7 @@ from harness.physics.modal.periodic import MAX_STEP, TOLERANCE, PeriodicLineariz
 from harness.physics.modal.periodic import periodic_linearization as _periodic_linearization
 from harness.run.campbell import campbell_case, check_azimuths
 from harness.spec.cases import Case
+from harness.spec.dofs import DOF_NAMES
 from harness.spec.model import TurbineSpec
 
 __all__ = ["campbell_for_case", "periodic_linearization", "rotor_model"]

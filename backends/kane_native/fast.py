@@ -28,8 +28,9 @@ from backends.kane_native import fast_layout as lay
 from backends.kane_native.fast_assembly import assemble, rhs, solve
 from backends.kane_native.fast_kinematics import kinematics
 from backends.kane_native.fast_layout import KIN_FIELDS, KinArrays
-from backends.kane_native.model import NB, NDOF, KaneModel, Kinematics, Loads
+from backends.kane_native.model import KaneModel, Kinematics, Loads
 from harness.errors import SimulationError
+from harness.spec.dofs import NB, NDOF
 
 __all__ = ["FastKane", "KIN_FIELDS", "LOADS_FIELDS"]
 

@@ -22,7 +22,7 @@ from numba import njit
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.fast_kinematics import cross3, kinematics
 from backends.kane_native.fast_layout import N_HUB, KinArrays
-from backends.kane_native.model import I_BLADE0, NB, NDOF
+from harness.spec.dofs import I_BLADE0, NB, NDOF
 
 __all__ = ["assemble", "rhs", "solve"]
 

@@ -15,8 +15,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from backends.kane_native.model import NB, KaneModel, Kinematics
+from backends.kane_native.model import KaneModel, Kinematics
 from harness.errors import SpecError
+from harness.spec.dofs import NB
 
 __all__ = ["KIN_FIELDS", "KinArrays", "N_HUB", "pack"]
 

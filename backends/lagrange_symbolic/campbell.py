@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 
-from backends.lagrange_symbolic.dofsets import DOF_NAMES, dofs_from_flags
 from backends.lagrange_symbolic.numeric import SymbolicModel
 from backends.lagrange_symbolic.simulate import initial_state
 from harness.errors import CaseError
@@ -26,6 +25,7 @@ from harness.physics.modal.periodic import periodic_linearization as _periodic_l
 from harness.physics.structure import turbine_parameters
 from harness.run.campbell import campbell_case, check_azimuths
 from harness.spec.cases import Case
+from harness.spec.dofs import DOF_NAMES, dofs_from_flags
 from harness.spec.model import TurbineSpec
 
 __all__ = ["campbell_function", "periodic_linearization"]

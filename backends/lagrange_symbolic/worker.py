@@ -54,8 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     from backends.lagrange_symbolic.derive import build_description
     from backends.lagrange_symbolic.derive_symengine import kane_se, lagrange_se
     from backends.lagrange_symbolic.derive_sympy import export, kanes_method, lagranges_method
-    from backends.lagrange_symbolic.dofsets import DOF_NAMES, resolve_dofs
+    from backends.lagrange_symbolic.dofsets import resolve_dofs
     from backends.lagrange_symbolic.numeric import constant_values_names
+    from harness.spec.dofs import DOF_NAMES
 
     label, dofs = resolve_dofs(args.dofs)
     names = constant_values_names()

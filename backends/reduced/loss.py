@@ -307,9 +307,9 @@ def ss_mode_with_generator(
     spring, by central differences about zero deflection at rotor speed ``rotor_rpm``. In region 2 1/2 the
     torque ramp ``dT/dw_gen`` acts on the generator's speed relative to the nacelle, which the tower-top
     roll changes: a reaction torque on the nacelle that damps the roll."""
-    from backends.kane_native.model import DOF_NAMES, I_GEAZ, NDOF
     from backends.kane_native.simulate import build, servo_loads
     from harness.physics.controller.simple_vs import SimpleVSController, generator_torque_fn
+    from harness.spec.dofs import DOF_NAMES, I_GEAZ, NDOF
 
     model = build(spec, case).model
     loads = servo_loads(model, generator_torque_fn(spec, case.vscontrl))
@@ -355,10 +355,10 @@ def modal_summary(spec: TurbineSpec, case: Case, rotor_rpm: float) -> dict[str, 
       ``zeta = c / (2 sqrt(k m))`` (its side-to-side DOF is uncoupled).
     """
     from backends.kane_native.linearize import state_matrix
-    from backends.kane_native.model import DOF_NAMES, I_GEAZ, NDOF
     from backends.kane_native.simulate import build
     from backends.reduced.model import ReducedModel
     from harness.physics.structure import turbine_parameters
+    from harness.spec.dofs import DOF_NAMES, I_GEAZ, NDOF
 
     setup = build(spec, case)
     q0, u0 = np.zeros(NDOF), np.zeros(NDOF)

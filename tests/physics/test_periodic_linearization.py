@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from backends.kane_native.campbell import periodic_linearization, rotor_model
-from backends.kane_native.model import DOF_NAMES, NDOF
 from backends.kane_native.simulate import build
 from harness.errors import CaseError
 from harness.physics.modal import periodic
@@ -23,6 +22,7 @@ from harness.physics.modal.lin_files import read_lin_series
 from harness.run.campbell import campbell_case
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.spec.dofs import DOF_NAMES, NDOF
 
 RPM = 6.0
 CASE = "free_decay_parked"
