@@ -80,8 +80,9 @@ def campbell_case(case: Case, rpm: float) -> Case:
     dofs = dict(case.dofs)
     dofs["GenDOF"] = False
     ini = dataclasses.replace(case.initial, RotSpeed=float(rpm), OoPDefl=0.0, IPDefl=0.0, TTDspFA=0.0, TTDspSS=0.0)
+    control = dataclasses.replace(case.control, VSContrl=0, PCMode=0, dll=None, dll_input=None)
     return dataclasses.replace(case, name=f"{case.name}_campbell_{rpm:g}rpm", aero_enabled=False, dofs=dofs,
-                               initial=ini, vscontrl=0)
+                               initial=ini, control=control)
 
 
 def modes_to_json(modes: Sequence[CampbellMode]) -> list[dict[str, Any]]:
