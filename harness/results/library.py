@@ -15,8 +15,9 @@ Sources, searched in this order:
 
 A reference *matches* a request when its case name equals the case's name, it was made for the same turbine
 (spec hash; the package and shared NREL 5MW runs are for the embedded default turbine, a shared case with a
-complete deck for that deck's turbine) and, when the request gives the case, its settings equal the case's
-except the record length (``sim.tmax``: a shorter run is compared over the overlap). A reference for the same
+complete deck for that deck's turbine) and, when the request gives the case, it simulates the same physics
+(:func:`harness.spec.case_compare.physics_difference`: everything but the name, the outputs and the record
+length). A reference for the same
 case name that does not match is never used silently: :func:`find_reference` says what differs.
 """
 
@@ -38,10 +39,11 @@ from harness.results.out import read_out, write_out
 from harness.results.reference import load_reference as load_package_reference
 from harness.results.reference import reference_case_config, reference_cases
 from harness.results.result import Result
+from harness.spec.case_compare import physics_difference
 from harness.spec.model import TurbineSpec
 
 __all__ = ["REFS_ENV", "ReferenceEntry", "user_reference_dirs", "reference_entries", "find_reference",
-           "load_reference", "store_reference", "comparable_settings"]
+           "load_reference", "store_reference"]
 
 #: Environment variable naming the user's reference folders.
 REFS_ENV = "KANEWT_REFS"
@@ -65,22 +67,6 @@ class ReferenceEntry:
 
     def describe(self) -> str:
         return f"{self.source} reference {self.case} ({self.location})"
-
-
-def comparable_settings(settings: dict[str, Any], hub_height: float | None = None) -> dict[str, Any]:
-    """A case in file form without what a reference may differ in: the record length ``sim.tmax`` and the
-    output selection ``[outputs]``. A default wind reference height (None) is the hub height; a steady wind
-    without shear does not depend on its reference height, which is then left out."""
-    doc = json.loads(json.dumps(settings))
-    (doc.get("sim") or {}).pop("tmax", None)
-    doc.pop("outputs", None)
-    doc.pop("name", None)
-    wind = doc.get("wind") or {}
-    if wind.get("type", "steady") == "steady" and not wind.get("shear_exp"):
-        wind.pop("ref_height", None)
-    elif wind.get("ref_height") is None and wind.get("type") != "turbsim" and hub_height is not None:
-        wind["ref_height"] = hub_height
-    return doc
 
 
 def user_reference_dirs(refs: str | os.PathLike[str] | None = None) -> list[Path]:
@@ -204,7 +190,7 @@ def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: di
 
     spec = spec or default_spec()
     want_spec = hash_of(spec)
-    want = comparable_settings(settings, spec.hub_height) if settings is not None else None
+
     same_name = [e for e in reference_entries(refs) if e.case == case_name]
     hint = f"make one with `kanewt reference make --case {case_name}` (needs an OpenFAST executable)"
     if not same_name:
@@ -215,20 +201,12 @@ def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: di
             reasons.append(f"{entry.describe()} is for turbine {entry.spec_hash()}, not {want_spec}")
             continue
         have = entry.settings()
-        if want is not None and have is not None and comparable_settings(have, spec.hub_height) != want:
-            diff = _first_difference(comparable_settings(have, spec.hub_height), want)
+        diff = None if settings is None or have is None else physics_difference(have, settings, spec.hub_height)
+        if diff is not None:
             reasons.append(f"{entry.describe()} was run with other case settings ({diff})")
             continue
         return entry
     raise CaseError(f"no matching OpenFAST reference for case {case_name!r}: " + "; ".join(reasons) + f"; {hint}")
-
-
-def _first_difference(have: Any, want: Any, path: str = "") -> str:
-    if isinstance(have, dict) and isinstance(want, dict):
-        for key in sorted(set(have) | set(want)):
-            if have.get(key) != want.get(key):
-                return _first_difference(have.get(key), want.get(key), f"{path}.{key}" if path else key)
-    return f"{path}: reference {have!r}, case {want!r}"
 
 
 def load_reference(case_name: str, spec: TurbineSpec | None = None, settings: dict[str, Any] | None = None,

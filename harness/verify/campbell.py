@@ -33,6 +33,7 @@ from harness.paths import SHARED_DIR
 from harness.physics.modal.campbell import CampbellMode
 from harness.run.campbell import CampbellRun, campbell_case
 from harness.spec import default_spec, spec_hash
+from harness.spec.case_compare import physics_difference
 from harness.spec.cases import Case, get_case
 from harness.spec.model import TurbineSpec
 
@@ -115,13 +116,12 @@ def load_reference(path: Path) -> ReferencePoint:
     return ReferencePoint(rpm=rpm, modes=modes, source=str(path), n_azimuth=n_az, metadata=meta)
 
 
-def _structural_settings(case: Case | Mapping[str, Any]) -> dict[str, Any]:
-    """A case's settings without its name, simulation times and wind (which the structural point ignores)."""
-    d = dict(case.to_dict() if isinstance(case, Case) else case)
-    d.pop("name", None)
-    d.pop("sim", None)
-    d.pop("wind", None)
-    return d
+def _same_structure(a: Case | Mapping[str, Any], b: Case | Mapping[str, Any]) -> bool:
+    """Whether two cases give the same structural operating point (their wind is ignored: aero is off)."""
+    def doc(c: Case | Mapping[str, Any]) -> Mapping[str, Any]:
+        return c.to_dict() if isinstance(c, Case) else c
+
+    return physics_difference(doc(a), doc(b), ignore=("wind",)) is None
 
 
 def _stored(spec: TurbineSpec, case: Case, rpm: float, n_azimuth: int, folder: Path) -> ReferencePoint | None:
@@ -129,13 +129,11 @@ def _stored(spec: TurbineSpec, case: Case, rpm: float, n_azimuth: int, folder: P
     if path.is_file():
         ref = load_reference(path)
         stored = ref.metadata.get("case_settings")
-        same_case = isinstance(stored, dict) and _structural_settings(stored) == _structural_settings(
-            campbell_case(case, rpm))
+        same_case = isinstance(stored, dict) and _same_structure(stored, campbell_case(case, rpm))
         if ref.metadata.get("spec_hash") == spec_hash(spec) and same_case and ref.n_azimuth in (n_azimuth, 1):
             return ref
     if FREQ_TXT.is_file() and n_azimuth == 36 and spec_hash(spec) == spec_hash(default_spec()):
-        if _structural_settings(campbell_case(case, rpm)) == _structural_settings(campbell_case(
-                get_case(FREQ_TXT_CASE), rpm)):
+        if _same_structure(campbell_case(case, rpm), campbell_case(get_case(FREQ_TXT_CASE), rpm)):
             ref = read_freq_txt(FREQ_TXT)
             if math.isclose(ref.rpm, rpm, abs_tol=1e-9):
                 return ref

@@ -19,6 +19,7 @@ from harness.atomicio import atomic_write
 from harness.errors import KanewtError
 from harness.paths import REFERENCE_DIR
 from harness.results import Result
+from harness.spec.case_compare import physics_difference
 from harness.verify.compare import Comparison, Outcome, jsonable
 from harness.verify.tolerances import Tolerances, load_tolerances
 
@@ -103,8 +104,10 @@ def drift_outcomes(comparison: Comparison, result: Result, tolerances: Tolerance
                 f"(stored: {stored}); {hint} (add --ci for the CI length)")
     stale = []
     settings = comparison.provenance.get("case_settings")
-    if settings is not None and variant.get("case_settings") not in (None, settings):
-        stale.append("the case settings changed since the golden run")
+    stored = variant.get("case_settings")
+    diff = None if settings is None or stored is None else physics_difference(stored, settings)
+    if diff is not None:
+        stale.append(f"the case settings changed since the golden run ({diff})")
     g_spec = (variant.get("provenance") or {}).get("spec_hash")
     if g_spec and comparison.provenance.get("spec_hash") not in (None, g_spec):
         stale.append(f"the spec hash changed ({g_spec} -> {comparison.provenance.get('spec_hash')})")

@@ -17,6 +17,7 @@ from harness.deck.writer import write_deck
 from harness.errors import CaseError, KanewtError, SimulationError
 from harness.run.campbell import campbell_case
 from harness.spec import default_spec, spec_hash
+from harness.spec.case_compare import physics_difference
 from harness.spec.cases import get_case
 from harness.verify.campbell import FREQ_TXT, REFERENCE_DIR, load_reference, read_freq_txt, reference_path
 
@@ -76,7 +77,7 @@ def test_stored_reference_points_carry_their_provenance(path: Path) -> None:
     assert fst["Linearize"] is True and fst["CalcSteady"] is (ref.rpm != 0)
     assert doc["deck_settings"]["ElastoDyn"] == {"GenDOF": False, "RotSpeed": ref.rpm}
     assert ref.n_azimuth == (1 if ref.rpm == 0 else 36) == fst["NLinTimes"]
-    assert doc["case_settings"] == campbell_case(get_case(CASE), ref.rpm).to_dict()
+    assert physics_difference(doc["case_settings"], campbell_case(get_case(CASE), ref.rpm).to_dict()) is None
     f = [m.natural_frequency_hz for m in ref.modes]
     assert len(ref.modes) == 15 and f == sorted(f) and len({m.name for m in ref.modes}) == 15
     if ref.rpm > 0:    # CalcSteady converged: 36 points over one revolution after 450-780 s of marching

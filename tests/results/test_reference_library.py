@@ -52,7 +52,7 @@ def test_other_turbine_or_settings_are_refused_naming_the_difference() -> None:
         find_reference("rated_steady", OTHER, case.to_dict())
     changed = case.to_dict()
     changed["wind"]["speed"] = 12.0
-    with pytest.raises(CaseError, match=r"other case settings \(wind.speed: reference 11.4, case 12.0\)"):
+    with pytest.raises(CaseError, match=r"other case settings \(wind.speed: stored 11.4, case 12.0\)"):
         find_reference("rated_steady", DEFAULT, changed)
     with pytest.raises(CaseError, match="no OpenFAST reference for case 'no_such_case'"):
         find_reference("no_such_case")
