@@ -293,3 +293,23 @@ def test_cli_simulate_reduced(tmp_path) -> None:
     for ch in ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa", "Q_B1F1", "RtAeroCp"):
         assert ch in r.channels
     assert r.metadata["backend"] == "reduced" and r.time[-1] == pytest.approx(0.5)
+
+
+def test_linear_model_is_the_linearized_equations() -> None:
+    """The registered ``linear_model`` (``M du/dt = -K q - C u`` about zero deflection) equals the central
+    differences of the model's accelerations there, and its mass matrix is ``M(0, 0)``."""
+    spec, case = default_spec(), get_case("rated_steady")
+    lin = get_backend("reduced").linear_model(spec, case, case.initial.RotSpeed, False)
+    model = ReducedModel.from_case(turbine_parameters(spec), case)
+    assert lin.dofs == tuple(model.dofs)
+    np.testing.assert_allclose(lin.mass, model.mass(np.zeros(NDOF), 0.0), rtol=1e-14)
+    n, h = NDOF, 1e-6
+    a = np.empty((2 * n, 2 * n))
+    for k in range(2 * n):
+        x = np.zeros(2 * n)
+        x[k] = h
+        up = model.accelerations(x[:n], x[n:], 0.0)
+        dn = model.accelerations(-x[:n], -x[n:], 0.0)
+        a[:n, k] = x[n:] / h
+        a[n:, k] = (up - dn) / (2 * h)
+    np.testing.assert_allclose(lin.a, a, rtol=1e-6, atol=1e-9 * np.abs(a).max())

@@ -12,16 +12,24 @@ what the parked case needs.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
 from harness.physics.modal.modes import Mode, modes_from_eigen
 
+if TYPE_CHECKING:
+    from backends.kane_native.simulate import LoadFn
+
 __all__ = ["Mode", "modes", "state_matrix"]
 
 
-def state_matrix(model: KaneModel, q0: np.ndarray, u0: np.ndarray, rel_step: float = 1e-6) -> np.ndarray:
-    """``A = d(u_a, M^-1 f)/d(q_a, u_a)`` by central differences about (q0, u0)."""
+def state_matrix(model: KaneModel, q0: np.ndarray, u0: np.ndarray, rel_step: float = 1e-6,
+                 loads: LoadFn | None = None) -> np.ndarray:
+    """``A = d(u_a, M^-1 f)/d(q_a, u_a)`` by central differences about (q0, u0); ``loads(t, q, u, kin)``
+    (evaluated at t = 0 from each perturbed state, e.g. ServoDyn's generator torque law) is part of
+    ``f`` when given."""
     act = model.active
     n = act.size
     scale_q = np.ones(n)
@@ -30,7 +38,7 @@ def state_matrix(model: KaneModel, q0: np.ndarray, u0: np.ndarray, rel_step: flo
     def g(qa: np.ndarray, ua: np.ndarray) -> np.ndarray:
         q, u = q0.copy(), u0.copy()
         q[act], u[act] = qa, ua
-        udot, _ = model.accelerations(q, u)
+        udot, _ = model.accelerations(q, u, None if loads is None else loads(0.0, q, u, model.kinematics(q, u)))
         return np.concatenate([ua, udot[act]])
 
     x0 = np.concatenate([q0[act], u0[act]])

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from backends.kane_native.linearize import Mode, modes
-from backends.kane_native.model import NDOF
+from backends.kane_native.linearize import Mode, modes, state_matrix
+from backends.kane_native.model import DOF_NAMES, I_GEAZ, NDOF
 from backends.kane_native.simulate import build, servo_loads, simulate
 from harness.errors import CaseError
 from harness.physics.controller.simple_vs import generator_torque_fn
 from harness.results import Result
+from harness.run.capabilities import LinearModel
 from harness.run.registry import SimOptions
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
@@ -47,3 +50,15 @@ def modes_for_case(spec: TurbineSpec, case: Case) -> list[Mode]:
     q0[5] = setup.x0[5]
     u0[5] = setup.x0[NDOF + 5]
     return modes(setup.model, q0, u0)
+
+
+def linear_model_for_case(spec: TurbineSpec, case: Case, rotor_rpm: float, servo: bool) -> LinearModel:
+    """The state matrix about zero deflections and rates with ``q_GeAz = 0`` and the rotor at ``rotor_rpm``
+    (:func:`backends.kane_native.linearize.state_matrix`); with ``servo`` ServoDyn's loads (yaw spring and
+    the generator torque law of ``case.vscontrl``) enter ``f``. Without them the model applies the yaw spring
+    itself and the generator torque is zero."""
+    model = build(spec, case).model
+    q0, u0 = np.zeros(NDOF), np.zeros(NDOF)
+    u0[I_GEAZ] = rotor_rpm * math.pi / 30.0
+    loads = servo_loads(model, generator_torque_fn(spec, case.vscontrl)) if servo else None
+    return LinearModel(dofs=tuple(DOF_NAMES[i] for i in model.active), a=state_matrix(model, q0, u0, loads=loads))

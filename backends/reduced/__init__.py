@@ -3,7 +3,7 @@
 Tower first fore-aft and side-to-side modes, one flap mode per blade, rotor azimuth prescribed at constant
 speed; no yaw, drivetrain, generator inertia, elastic rotations, axial shortening, cone, pitch or tilt.
 Equations derived in closed form with sympy (:mod:`.derive`), driven by the shared BEM (:mod:`.coupling`).
-The loss-of-dynamics study against kane_native and OpenFAST is :mod:`.loss`.
+The loss-of-dynamics study against kane_native and OpenFAST is :mod:`harness.studies.loss_of_dynamics`.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ if TYPE_CHECKING:
 
 
 def backends() -> list[Backend]:
+    from backends.reduced.model import linear_model
     from backends.reduced.simulate import run_case
     from harness.results import kanewt_version
     from harness.run.registry import Backend
@@ -26,5 +27,6 @@ def backends() -> list[Backend]:
             "speed; paper section 4), sympy-derived",
             simulate=run_case,
             version=kanewt_version,
+            linear_model=linear_model,
         )
     ]

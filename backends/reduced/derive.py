@@ -41,7 +41,7 @@ damping ``C`` are ElastoDyn's (``harness.physics.structure``), acting as ``-K q 
 turns with the first-mode slopes (``N -> T``: body rotations ``beta = phi'_SS(top) q_TSS`` about ``x`` and
 ``gamma = phi'_FA(top) q_TFA`` about the new ``y``), the apex lies at ``O + z_s T.z`` and the rotor turns
 about ``T.x``. It restores the one coupling through which the rotor torque reaches the tower side-to-side
-motion and serves the loss-of-dynamics study (:mod:`backends.reduced.loss`) as an inverse ablation.
+motion and serves the loss-of-dynamics study (:mod:`harness.studies.loss_of_dynamics`) as an inverse ablation.
 
 Numeric code: :func:`equations` lambdifies ``M``, ``f``, the generic blade point's position, velocity and
 partial velocities, and the rotor's angular velocity and partial angular velocities, each with common
@@ -151,10 +151,26 @@ def _integrals(expr: sp.Expr, groups: list[tuple[sp.Symbol, sp.Symbol, sp.Symbol
     return result
 
 
-@functools.lru_cache(maxsize=2)
-def equations(tower_rotation: bool = False) -> Equations:
-    """Derive (Kane's method) and generate the numeric equations of the reduced model. Cached per variant;
-    a derivation takes a few seconds."""
+@dataclass
+class _Kinematics:
+    """The derivation's sympy objects: frames, points, bodies and forces, and the generic-point symbols."""
+
+    n: me.ReferenceFrame
+    rot: me.ReferenceFrame
+    origin: me.Point
+    p_q: me.Point
+    qd: tuple
+    ud: tuple
+    t: sp.Symbol
+    sc: dict[str, sp.Symbol]
+    bodies: list
+    forces: list
+    groups: list[tuple[sp.Symbol, sp.Symbol, sp.Symbol, dict]]
+
+
+def _kinematics(tower_rotation: bool) -> _Kinematics:
+    """Frames, the tower top ``O``, the apex ``Q``, the generic blade and tower points, their bodies and
+    gravity forces (module docstring)."""
     t = me.dynamicsymbols._t
     qd = me.dynamicsymbols("q_TFA1 q_TSS1 q_B1F1 q_B2F1 q_B3F1")
     ud = me.dynamicsymbols("u_TFA1 u_TSS1 u_B1F1 u_B2F1 u_B3F1")
@@ -194,9 +210,7 @@ def equations(tower_rotation: bool = False) -> Equations:
     for k in range(NB):
         mk, rk, fk = sp.symbols(f"m_b{k} r_b{k} f_b{k}", real=True)
         blade_syms.append((mk, rk, fk))
-        ang = 2 * sp.pi * k / NB
-        e_k = sp.cos(ang) * rot.z - sp.sin(ang) * rot.y
-        pk = p_q.locatenew(f"P{k}", (sc["R_h"] + rk) * e_k + fk * qd[2 + k] * rot.x)
+        pk = p_q.locatenew(f"P{k}", (sc["R_h"] + rk) * _blade_axis(rot, k) + fk * qd[2 + k] * rot.x)
         pk.set_vel(n, pk.pos_from(origin).dt(n))
         bodies.append(me.Particle(f"blade{k}", pk, mk))
         forces.append((pk, -mk * g * n.z))
@@ -206,35 +220,75 @@ def equations(tower_rotation: bool = False) -> Equations:
     pt.set_vel(n, pt.pos_from(origin).dt(n))
     bodies.append(me.Particle("tower", pt, mt))
     forces.append((pt, -mt * g * n.z))
+    groups = [(mk, rk, fk, bsym) for mk, rk, fk in blade_syms] + [(mt, at, bt, tsym)]
+    return _Kinematics(n, rot, origin, p_q, tuple(qd), tuple(ud), t, sc, bodies, forces, groups)
 
-    kd = [qi.diff(t) - ui for qi, ui in zip(qd, ud, strict=True)]
-    km = me.KanesMethod(n, q_ind=list(qd), u_ind=list(ud), kd_eqs=kd)
-    fr, frstar = km.kanes_equations(bodies, forces)
-    mass = km.mass_matrix
-    forcing = km.forcing
+
+def _blade_axis(rot: me.ReferenceFrame, k: int) -> me.Vector:
+    """Unit vector ``e_k`` of blade ``k`` (0-based) in the rotor plane, 120 deg apart."""
+    ang = 2 * sp.pi * k / NB
+    return sp.cos(ang) * rot.z - sp.sin(ang) * rot.y
+
+
+def _point_functions(kin: _Kinematics, to_plain: Callable, args: tuple) -> list[Callable]:
+    """Lambdified position, velocity and partial velocities of the generic point of each blade at span
+    ``r`` with flap value ``f`` (21 scalars, :class:`Equations`)."""
+    rr, ff = sp.symbols("r f", real=True)
+    sub_u = {qi.diff(kin.t): ui for qi, ui in zip(kin.qd, kin.ud, strict=True)}
+    point_fns = []
+    for k in range(NB):
+        pos = kin.p_q.pos_from(kin.origin) + (kin.sc["R_h"] + rr) * _blade_axis(kin.rot, k) \
+            + ff * kin.qd[2 + k] * kin.rot.x
+        pos_n = pos.to_matrix(kin.n)
+        vel_n = pos.dt(kin.n).subs(sub_u).to_matrix(kin.n)
+        partial = sp.Matrix([[vel_n[c].diff(ui) for c in range(3)] for ui in kin.ud])
+        flat = [*to_plain(pos_n), *to_plain(vel_n), *to_plain(partial)]  # 3 + 3 + 15 scalars
+        point_fns.append(sp.lambdify((*args, rr, ff), flat, modules="numpy", cse=True))
+    return point_fns
+
+
+def _rotor_function(kin: _Kinematics, to_plain: Callable, args: tuple) -> Callable:
+    """Lambdified rotor frame, angular velocity and its partials, and apex position (:class:`Equations`)."""
+    sub_u = {qi.diff(kin.t): ui for qi, ui in zip(kin.qd, kin.ud, strict=True)}
+    dcm = kin.rot.dcm(kin.n)  # rows: R.x, R.y, R.z in N components
+    omega = kin.rot.ang_vel_in(kin.n).subs(sub_u).to_matrix(kin.n)
+    w_partial = sp.Matrix([[omega[c].diff(ui) for c in range(3)] for ui in kin.ud])
+    apex = kin.p_q.pos_from(kin.origin).to_matrix(kin.n)
+    return sp.lambdify(args, [to_plain(dcm), to_plain(omega), to_plain(w_partial), to_plain(apex)],
+                       modules="numpy", cse=True)
+
+
+@functools.lru_cache(maxsize=2)
+def equations(tower_rotation: bool = False) -> Equations:
+    """Derive (Kane's method) and generate the numeric equations of the reduced model. Cached per variant;
+    a derivation takes a few seconds."""
+    kin = _kinematics(tower_rotation)
+    t, sc = kin.t, kin.sc
+    kd = [qi.diff(t) - ui for qi, ui in zip(kin.qd, kin.ud, strict=True)]
+    km = me.KanesMethod(kin.n, q_ind=list(kin.qd), u_ind=list(kin.ud), kd_eqs=kd)
+    km.kanes_equations(kin.bodies, kin.forces)
 
     # plain symbols for code generation
     qs = sp.symbols("q_TFA1 q_TSS1 q_B1F1 q_B2F1 q_B3F1", real=True)
     us = sp.symbols("u_TFA1 u_TSS1 u_B1F1 u_B2F1 u_B3F1", real=True)
     ts = sp.Symbol("t", real=True)
-    plain = {**dict(zip(ud, us, strict=True)), **dict(zip(qd, qs, strict=True))}
+    plain = {**dict(zip(kin.ud, us, strict=True)), **dict(zip(kin.qd, qs, strict=True))}
 
     def to_plain(expr):
         return me.msubs(expr, plain).subs(t, ts)
 
-    groups = [(mk, rk, fk, bsym) for mk, rk, fk in blade_syms] + [(mt, at, bt, tsym)]
-
     def shape_integrals(expr):
-        return _integrals(to_plain(expr), groups)
+        return _integrals(to_plain(expr), kin.groups)
 
-    mass_i = mass.applyfunc(shape_integrals)
-    forcing_i = forcing.applyfunc(shape_integrals)
+    mass_i = km.mass_matrix.applyfunc(shape_integrals)
+    forcing_i = km.forcing.applyfunc(shape_integrals)
     kmat = sp.diag(sc["k_fa"], sc["k_ss"], sc["k_b"], sc["k_b"], sc["k_b"])
     cmat = sp.diag(sc["c_fa"], sc["c_ss"], sc["c_b"], sc["c_b"], sc["c_b"])
     qa = sp.symbols("Q_1:6", real=True)
     qvec, uvec = sp.Matrix(qs), sp.Matrix(us)
     forcing_i = forcing_i - kmat * qvec - cmat * uvec + sp.Matrix(qa)
 
+    bsym, tsym = kin.groups[0][3], kin.groups[-1][3]
     params = (
         tuple(sc[nm] for nm in SCALAR_PARAMS)
         + tuple(bsym[d] for d in BLADE_DEGREES)
@@ -243,36 +297,11 @@ def equations(tower_rotation: bool = False) -> Equations:
     pvec = sp.Matrix(params)
     mass_fn = sp.lambdify((qvec, ts, pvec), mass_i, modules="numpy", cse=True)
     forcing_fn = sp.lambdify((qvec, uvec, ts, pvec, sp.Matrix(qa)), forcing_i, modules="numpy", cse=True)
-
-    # generic point of blade k at span r with flap value f: position, velocity, partial velocities
-    rr, ff = sp.symbols("r f", real=True)
-    sub_u = {qi.diff(t): ui for qi, ui in zip(qd, ud, strict=True)}
-    point_fns = []
-    for k in range(NB):
-        ang = 2 * sp.pi * k / NB
-        e_k = sp.cos(ang) * rot.z - sp.sin(ang) * rot.y
-        pos = p_q.pos_from(origin) + (sc["R_h"] + rr) * e_k + ff * qd[2 + k] * rot.x
-        pos_n = pos.to_matrix(n)
-        vel_n = pos.dt(n).subs(sub_u).to_matrix(n)
-        partial = sp.Matrix([[vel_n[c].diff(ui) for c in range(3)] for ui in ud])
-        flat = [*to_plain(pos_n), *to_plain(vel_n), *to_plain(partial)]  # 3 + 3 + 15 scalars
-        point_fns.append(sp.lambdify((qvec, uvec, ts, pvec, rr, ff), flat, modules="numpy", cse=True))
-    # rotor frame, angular velocity and its partials, apex position
-    dcm = rot.dcm(n)  # rows: R.x, R.y, R.z in N components
-    omega = rot.ang_vel_in(n).subs(sub_u).to_matrix(n)
-    w_partial = sp.Matrix([[omega[c].diff(ui) for c in range(3)] for ui in ud])
-    apex = p_q.pos_from(origin).to_matrix(n)
-    rotor_fn = sp.lambdify(
-        (qvec, uvec, ts, pvec),
-        [to_plain(dcm), to_plain(omega), to_plain(w_partial), to_plain(apex)],
-        modules="numpy",
-        cse=True,
-    )
     return Equations(
         mass=mass_fn,
         forcing=forcing_fn,
-        points=tuple(point_fns),
-        rotor=rotor_fn,
+        points=tuple(_point_functions(kin, to_plain, (qvec, uvec, ts, pvec))),
+        rotor=_rotor_function(kin, to_plain, (qvec, uvec, ts, pvec)),
         mass_sym=mass_i,
         forcing_sym=forcing_i,
         q=tuple(qs),

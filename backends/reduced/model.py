@@ -19,6 +19,7 @@ Parameters (``harness.physics.structure``, ElastoDyn's ``Coeff`` discretisation,
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,8 +34,10 @@ from backends.reduced.derive import (
     equations,
 )
 from harness.errors import CaseError
-from harness.physics.structure import TurbineParameters
+from harness.physics.structure import TurbineParameters, turbine_parameters
+from harness.run.capabilities import LinearModel
 from harness.spec.cases import Case
+from harness.spec.model import TurbineSpec
 
 I_TFA1, I_TSS1, I_B1F1 = 0, 1, 2
 #: case DOF flag that switches each reduced DOF
@@ -175,3 +178,23 @@ class ReducedModel:
             np.asarray(wp, dtype=float).reshape(NDOF, 3),
             np.asarray(apex, dtype=float).reshape(3),
         )
+
+
+def linear_model(spec: TurbineSpec, case: Case, rotor_rpm: float, servo: bool) -> LinearModel:
+    """The reduced model about zero deflections and rates at ``t = 0`` (azimuth ``psi0``), rotor at
+    ``rotor_rpm``: ``M du/dt = -K q - C u`` with ``K = diag(k_fa, k_ss, k_b, k_b, k_b)`` and ``C`` likewise
+    (about zero deflection the derived forcing has no other linear term: gravity does no work on these DOFs
+    and the prescribed rotation adds no stiffness or gyroscopic coupling; tests/test_reduced_model.py
+    checks it against central differences). ``servo`` changes nothing: the rotor speed is prescribed, so
+    the generator torque has no DOF to act on."""
+    del servo
+    initial = dataclasses.replace(case.initial, RotSpeed=rotor_rpm)
+    model = ReducedModel.from_case(turbine_parameters(spec), dataclasses.replace(case, initial=initial))
+    act = model.active
+    p = dict(zip(SCALAR_PARAMS, model.p, strict=False))
+    k = np.diag([p["k_fa"], p["k_ss"], p["k_b"], p["k_b"], p["k_b"]])[np.ix_(act, act)]
+    c = np.diag([p["c_fa"], p["c_ss"], p["c_b"], p["c_b"], p["c_b"]])[np.ix_(act, act)]
+    m = model.mass(np.zeros(NDOF), 0.0)[np.ix_(act, act)]
+    n = act.size
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
+    return LinearModel(dofs=tuple(DOF_NAMES[i] for i in act), a=a, mass=m)

@@ -17,6 +17,7 @@ from harness.errors import KanewtError
 
 if TYPE_CHECKING:
     from harness.results import Result
+    from harness.run.capabilities import Derivation, LinearModelFn
     from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
@@ -33,11 +34,18 @@ class SimOptions:
 
 @dataclass
 class Backend:
+    """A registered backend. Besides ``simulate`` it may offer ``modes(spec, case)`` (its linearized modes,
+    ``kanewt modes``) and the capabilities of :mod:`harness.run.capabilities` the studies use:
+    ``linear_model`` (the state matrix about an operating point) and ``derivation`` (symbolic derivations
+    of its equations of motion)."""
+
     name: str
     description: str
     simulate: Callable[[TurbineSpec, Case, SimOptions], Result]
     version: Callable[[], str]
     modes: Callable[..., Any] | None = None
+    linear_model: LinearModelFn | None = None
+    derivation: Derivation | None = None
 
 
 def _collect() -> tuple[dict[str, Backend], dict[str, str]]:

@@ -1,0 +1,86 @@
+"""What a backend can offer besides simulation, for the studies (``harness.studies``).
+
+A :class:`harness.run.registry.Backend` may carry
+
+* ``linear_model(spec, case, rotor_rpm, servo) -> LinearModel``: its free motion linearized about zero
+  deflections and rates, with the rotor turning at ``rotor_rpm`` (the loss-of-dynamics study's
+  side-to-side modes);
+* ``derivation``: a :class:`Derivation`, for a backend that derives its equations of motion
+  symbolically by several methods (the derivation-cost study).
+
+A study reaches these through the registry only (``get_backend(name).linear_model``), never by importing
+a backend.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from harness.spec.cases import Case
+    from harness.spec.model import TurbineSpec
+
+__all__ = ["Derivation", "LinearModel", "LinearModelFn", "MeasureJob"]
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """``dx/dt = a x``, ``x = (q, u)`` over the active DOFs ``dofs`` (kanewt DOF names: m for the modal
+    coordinates, rad for the rotations, and their rates), the free motion linearized about the operating
+    point; ``mass`` is the generalized mass matrix ``M`` there (n x n, kg / kg m / kg m^2) when the backend
+    provides it."""
+
+    dofs: tuple[str, ...]
+    a: np.ndarray
+    mass: np.ndarray | None = None
+
+
+#: ``linear_model(spec, case, rotor_rpm, servo)``: linearized about zero deflections and rates at the
+#: backend's zero azimuth coordinate, rotor at ``rotor_rpm`` (rpm); with ``servo`` ServoDyn's
+#: generator-torque law of ``case.vscontrl`` acts as a load (without it the generator torque is zero).
+LinearModelFn = Callable[["TurbineSpec", "Case", float, bool], LinearModel]
+
+
+@dataclass(frozen=True)
+class MeasureJob:
+    """One derivation to measure in a fresh process: ``method`` on the DOF set ``dofs`` (a named set or a
+    comma-separated DOF list); the record is written to ``out`` (JSON) after every stage. ``compile_c``:
+    also generate and compile C; ``rhs_time``: seconds spent timing the right-hand side; ``save``: where to
+    save the numeric function (None: not saved); ``started``: ``time.perf_counter()`` at process start
+    (the import time is counted from it)."""
+
+    method: str
+    dofs: str
+    out: str
+    compile_c: bool = False
+    rhs_time: float = 0.3
+    save: str | None = None
+    started: float = 0.0
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """A backend's symbolic derivations of its equations of motion, for the derivation-cost study.
+
+    * ``methods``: the derivation methods; ``pairs``: library -> (Euler-Lagrange method, Kane method)
+      on that library;
+    * ``dof_sets``: named DOF sets, in order of increasing coupling; ``ci_sets``: those the default run
+      measures;
+    * ``resolve_dofs(text) -> (label, dofs)``: a named set or a comma-separated DOF list, checked
+      (:class:`harness.errors.KanewtError` otherwise);
+    * ``worker``: the module run as ``python -m <worker> <MeasureJob as JSON>`` in a fresh process to
+      measure one derivation (it writes the record to the job's ``out``);
+    * ``labour(dofs)``: the model-author labour counts of the model with active ``dofs``.
+    """
+
+    methods: tuple[str, ...]
+    pairs: Mapping[str, tuple[str, str]]
+    dof_sets: Mapping[str, tuple[str, ...]]
+    ci_sets: tuple[str, ...]
+    resolve_dofs: Callable[[str], tuple[str, tuple[str, ...]]]
+    worker: str
+    labour: Callable[[Sequence[str]], dict[str, Any]]
