@@ -1,4 +1,5 @@
-"""Derivation-cost benchmarks: Euler-Lagrange vs Kane on the turbine (backends.lagrange_symbolic).
+"""Derivation-cost benchmarks: Euler-Lagrange vs Kane on the turbine (backends.lagrange_symbolic, measured by
+the derivation-cost study harness.studies.derivation_cost).
 
 * ``test_bench_derive``: in-process pytest-benchmark timings of the symengine derivations (fast).
 * ``test_derivation_cost_ci``: the default CI cost run, every method on the DOF sets up to
@@ -19,9 +20,12 @@ from pathlib import Path
 
 import pytest
 
-from backends.lagrange_symbolic import cost
 from backends.lagrange_symbolic.derive import METHODS, derive
 from backends.lagrange_symbolic.dofsets import CI_SETS, DOF_SETS
+from harness.studies.derivation_cost.figure import figure_png
+from harness.studies.derivation_cost.hierarchy import run_hierarchy, write_table
+from harness.studies.derivation_cost.measure import symbolic_derivation
+from harness.studies.derivation_cost.statement import markdown_table, statement
 
 CI_BUDGET_S = 60.0
 NIGHTLY_BUDGET_S = 1800.0
@@ -35,9 +39,10 @@ def _out_dir(tmp_path: Path) -> Path:
 
 
 def _write_products(table: dict, out: Path, stem: str) -> None:
-    cost.write_table(table, out / f"{stem}.json")
-    (out / f"{stem}.png").write_bytes(cost.figure_png(table))
-    (out / f"{stem}.txt").write_text(cost.statement(table) + "\n\n" + cost.markdown_table(table) + "\n")
+    write_table(table, out / f"{stem}.json")
+    (out / f"{stem}.png").write_bytes(figure_png(table))
+    (out / f"{stem}.txt").write_text(statement(table, symbolic_derivation().pairs) + "\n\n" + markdown_table(table)
+                                     + "\n")
 
 
 @pytest.mark.benchmark(group="derive")
@@ -50,7 +55,7 @@ def test_bench_derive(benchmark, method, set_name):
 
 @pytest.mark.benchmark(group="cost")
 def test_derivation_cost_ci(tmp_path):
-    table = cost.run_hierarchy(CI_SETS, METHODS, budget_s=CI_BUDGET_S, repeats=1, compile_c=True)
+    table = run_hierarchy(symbolic_derivation(), CI_SETS, METHODS, budget_s=CI_BUDGET_S, repeats=1, compile_c=True)
     _write_products(table, _out_dir(tmp_path), "derivation_cost_ci")
     assert all(r["status"] in ("ok", "timeout", "skipped") for r in table["runs"]), \
         [r.get("error") for r in table["runs"] if r["status"] == "error"]
@@ -60,7 +65,8 @@ def test_derivation_cost_ci(tmp_path):
 @pytest.mark.nightly
 @pytest.mark.benchmark(group="cost")
 def test_derivation_cost_nightly(tmp_path):
-    table = cost.run_hierarchy(list(DOF_SETS), METHODS, budget_s=NIGHTLY_BUDGET_S, repeats=3, compile_c=True)
+    table = run_hierarchy(symbolic_derivation(), list(DOF_SETS), METHODS, budget_s=NIGHTLY_BUDGET_S, repeats=3,
+                          compile_c=True)
     _write_products(table, _out_dir(tmp_path), "derivation_cost_nightly")
     assert all(r["status"] in ("ok", "timeout", "skipped") for r in table["runs"])
     assert all(r.get("deterministic", True) for r in table["runs"] if r["status"] == "ok")

@@ -12,17 +12,16 @@ import sys
 from pathlib import Path
 
 from harness.deck.reader import read_deck
+from harness.paths import REFERENCE_DIR, SHARED_DIR
 from harness.spec.files import write_spec
 from harness.spec.validate import validate
 
-ROOT = Path(__file__).resolve().parents[1]
-
 
 def main(argv: list[str]) -> int:
-    fst = Path(argv[1]) if len(argv) > 1 else ROOT.parent / "shared" / "nrel5mw" / "NREL5MW_Land.fst"
+    fst = Path(argv[1]) if len(argv) > 1 else SHARED_DIR / "nrel5mw" / "NREL5MW_Land.fst"
     spec = validate(read_deck(fst).spec, str(fst))
     spec.name = "NREL 5MW land-based"
-    out = write_spec(spec, ROOT / "reference" / "nrel5mw",
+    out = write_spec(spec, REFERENCE_DIR / "nrel5mw",
                      header="NREL 5MW land-based reference turbine (Jonkman et al. 2009), numbers from the "
                             "public OpenFAST deck.")
     print(f"wrote {out}")

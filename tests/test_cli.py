@@ -194,3 +194,31 @@ def test_console_script_bad_input() -> None:
     assert proc.stdout == "" and "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1
     assert proc.stderr.startswith("kanewt: error: unknown backend 'nope'; available: ")
+
+
+def test_compare_runs_a_backend_on_the_spec_given(test_backend: str, tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """``kanewt compare BACKEND --spec FOLDER`` simulates the turbine of FOLDER (like ``simulate``), not the
+    embedded one."""
+    folder = tmp_path / "t"
+    assert main(["spec", "write", str(folder)]) == 0
+    toml = folder / "turbine.toml"
+    toml.write_text(toml.read_text().replace("TowerHt = 87.6 ", "TowerHt = 87.7 ", 1))
+    seen: list[str] = []
+    original = registry.get_backend(test_backend).simulate
+
+    def recording(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
+        seen.append(spec_hash(spec))
+        return original(spec, case, options)
+
+    monkeypatch.setattr(registry, "_collect", lambda: ({test_backend: Backend(
+        name=test_backend, description="recording", simulate=recording, version=lambda: "test-1")}, {}))
+    rc = main(["compare", test_backend, "--case", "rigid_rated_aero", "--spec", str(folder), "--channels",
+               "Azimuth", "--tmax", "1.0", "--quiet", "--json", str(tmp_path / "c.json")])
+    capsys.readouterr()
+    assert rc in (0, 1)
+    assert len(seen) == 1 and seen[0] != spec_hash(default_spec())
+    assert main(["compare", test_backend, "--case", "rigid_rated_aero", "--spec", str(folder), "--write-golden",
+                 "--json", str(tmp_path / "d.json")]) == 2
+    assert "--write-golden stores the golden metrics of the embedded turbine" in one_line_error(capsys)

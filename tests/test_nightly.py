@@ -42,7 +42,7 @@ def backends():
 
 
 def nightly_cmd(matrix: Path, store: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "harness.cli.verify", "nightly", "--matrix", str(matrix), "--workers", "2",
+    return [sys.executable, "-m", "harness.cli", "nightly", "--matrix", str(matrix), "--workers", "2",
             "--store", str(store), *extra]
 
 

@@ -1,20 +1,33 @@
-"""Gate on the reduced model and the loss-of-dynamics study (issue 9; paper section 4, Fig 12).
+"""Gate on the reduced model and the loss-of-dynamics study (paper section 4, Fig 12).
 
-Stored numbers live in ``reference/reduced/`` (written by ``python -m backends.reduced.golden --write``):
-``short_run.json`` (a 20 s reduced run, recomputed here to 1e-6) and ``study.json`` (every number of
-``reports/loss_of_dynamics.json``; the whole study is repeated under ``nightly``, about 10 min).
+Stored numbers live in ``reference/reduced/`` (:mod:`harness.studies.loss_of_dynamics.golden`):
+
+* ``short_run.json``: a 20 s reduced run, recomputed here to 1e-6;
+* ``short_study.json``: the short study (full, reduced and kicked reduced model over 50 s of
+  ``rated_steady``, about 45 s of CPU), re-run here and compared number by number to 1e-6; its findings
+  are checked on the fresh numbers;
+* ``study.json``: every number of ``reports/loss_of_dynamics.json``; the whole study (13 runs of 100 s,
+  about 10 min) is repeated under ``nightly`` and its findings are checked on the fresh numbers.
+
+Refresh with ``kanewt study loss --short --write-golden`` (short_study.json and short_run.json) and
+``kanewt study loss --write-golden`` (study.json).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from backends.reduced import golden
-from backends.reduced.loss import REPO, analyse, claim, load_runs, modal_summary, study
+from harness.paths import REPORTS_DIR
 from harness.spec import default_spec
 from harness.spec.cases import get_case
+from harness.studies.loss_of_dynamics import golden
+from harness.studies.loss_of_dynamics.metrics import claim
+from harness.studies.loss_of_dynamics.modes import modal_summary
+from harness.studies.loss_of_dynamics.runs import FULL, SHORT
+from harness.studies.loss_of_dynamics.study import analyse, load_runs, study
 
 
 @pytest.fixture(scope="module")
@@ -22,13 +35,41 @@ def stored() -> dict:
     return golden.load("study.json")
 
 
-def _ss(stored: dict, key: str) -> dict:
-    """The stored TTDspSS metrics of one model as an ``ss_metrics``-like dict."""
+@pytest.fixture(scope="module")
+def short_numbers(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """The short study, run now."""
+    report = study(tmp_path_factory.mktemp("loss_short"), SHORT, log=lambda _msg: None)
+    return golden.study_numbers(report)
+
+
+def _ss(numbers: dict, key: str) -> dict:
+    """The TTDspSS metrics of one model (flat study numbers) as an ``ss_metrics``-like dict."""
     pre = f"models.{key}.ttdspss."
     damp = None
-    if stored.get(pre + "damping.zeta_fit") is not None:
-        damp = {"zeta_fit": stored[pre + "damping.zeta_fit"]}
-    return {"mean_m": stored[pre + "mean_m"], "damping": damp, "excited": stored[pre + "excited"]}
+    if numbers.get(pre + "damping.zeta_fit") is not None:
+        damp = {"zeta_fit": numbers[pre + "damping.zeta_fit"]}
+    return {"mean_m": numbers[pre + "mean_m"], "damping": damp, "excited": numbers[pre + "excited"]}
+
+
+def _assert_findings(numbers: dict, tower_rotation: bool) -> None:
+    """kane_native reproduces OpenFAST's side-to-side mean (1 %) and damping (5 %); the reduced model's
+    side-to-side motion is not excited (mean 0); its own damping (kicked run) is far below the coupled one;
+    restoring the tower-top rotation (when run) brings the mean back within 15 %; the verdict follows from
+    the metrics."""
+    full, of = _ss(numbers, "full"), _ss(numbers, "openfast")
+    red, kick = _ss(numbers, "reduced"), _ss(numbers, "reduced_kicked")
+    assert full["mean_m"] == pytest.approx(of["mean_m"], rel=0.01)
+    assert full["damping"]["zeta_fit"] == pytest.approx(of["damping"]["zeta_fit"], rel=0.05)
+    assert not red["excited"] and abs(red["mean_m"]) < 1e-9
+    assert kick["damping"]["zeta_fit"] < 0.5 * full["damping"]["zeta_fit"]
+    if tower_rotation:
+        assert _ss(numbers, "reduced_tower_rotation")["mean_m"] == pytest.approx(full["mean_m"], rel=0.15)
+    verdict = claim(red, kick["damping"], full)
+    for key in ("mean_rel_diff", "damping_factor"):
+        assert verdict[key] == pytest.approx(numbers[f"claim.{key}"], rel=1e-12)
+    for key in ("mean_holds", "damping_holds", "holds"):
+        assert verdict[key] is numbers[f"claim.{key}"]
+    assert numbers["claim.holds"] is True
 
 
 @pytest.mark.gate
@@ -40,27 +81,16 @@ def test_short_reduced_run_matches_stored_numbers() -> None:
 
 
 @pytest.mark.gate
-def test_stored_study_numbers_state_the_findings(stored) -> None:
-    """The stored study: kane_native reproduces OpenFAST's side-to-side mean (1 %) and damping (5 %); the
-    reduced model's side-to-side motion is not excited (mean 0); its own damping (kicked run) is far below
-    the coupled one; restoring the tower-top rotation brings the mean back within 15 %; the stored
-    verdict follows from the stored metrics."""
-    full, of = _ss(stored, "full"), _ss(stored, "openfast")
-    red, kick, rot = (
-        _ss(stored, "reduced"),
-        _ss(stored, "reduced_kicked"),
-        _ss(stored, "reduced_tower_rotation"),
-    )
-    assert full["mean_m"] == pytest.approx(of["mean_m"], rel=0.01)
-    assert full["damping"]["zeta_fit"] == pytest.approx(of["damping"]["zeta_fit"], rel=0.05)
-    assert not red["excited"] and abs(red["mean_m"]) < 1e-9
-    assert kick["damping"]["zeta_fit"] < 0.5 * full["damping"]["zeta_fit"]
-    assert rot["mean_m"] == pytest.approx(full["mean_m"], rel=0.15)
-    verdict = claim(red, kick["damping"], full)
-    for key in ("mean_rel_diff", "damping_factor"):
-        assert verdict[key] == pytest.approx(stored[f"claim.{key}"], rel=1e-12)
-    for key in ("mean_holds", "damping_holds", "holds"):
-        assert verdict[key] is stored[f"claim.{key}"]
+def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
+    """The short study run now gives every number of short_study.json (1e-6 relative)."""
+    diff = golden.compare(short_numbers, golden.load("short_study.json"), rtol=1e-6, atol=1e-9)
+    assert not diff, "\n".join(diff)
+
+
+@pytest.mark.gate
+def test_short_study_states_the_findings(short_numbers: dict) -> None:
+    """The findings of the paper's section 4 hold on the short study run now (no tower-rotation run)."""
+    _assert_findings(short_numbers, tower_rotation=False)
 
 
 @pytest.mark.gate
@@ -83,17 +113,18 @@ def test_structural_modes_match_stored(stored) -> None:
 @pytest.mark.gate
 def test_stored_runs_give_the_stored_numbers(stored) -> None:
     """The analysis of the stored run files (reports/loss_of_dynamics/*.out.gz) reproduces study.json."""
-    folder = REPO / "reports"
-    if not (folder / "loss_of_dynamics" / "full.out.gz").is_file():
+    if not (REPORTS_DIR / FULL.name / "full.out.gz").is_file():
         pytest.skip("the study's run files are not in reports/loss_of_dynamics/")
-    found = golden.study_numbers(analyse(load_runs(folder)))
+    found = golden.study_numbers(analyse(load_runs(REPORTS_DIR, FULL), FULL))
     diff = golden.compare(found, stored, rtol=1e-9, atol=1e-12)
     assert not diff, "\n".join(diff)
 
 
 @pytest.mark.nightly
 def test_full_study_reproduces_stored_numbers(stored, tmp_path: Path) -> None:
-    """The whole study (13 runs of 100 s) from scratch reproduces every stored number."""
-    found = golden.study_numbers(study(tmp_path, log=lambda _msg: None))
+    """The whole study (13 runs of 100 s) from scratch reproduces every stored number and states the
+    findings."""
+    found = golden.study_numbers(study(tmp_path, FULL, log=lambda _msg: None))
     diff = golden.compare(found, stored, rtol=1e-5, atol=1e-9)
     assert not diff, "\n".join(diff)
+    _assert_findings(found, tower_rotation=True)

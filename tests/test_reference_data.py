@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import subprocess
 import sys
 import textwrap
@@ -99,15 +98,16 @@ def test_loads_without_shared(tmp_path: Path) -> None:
 
 
 @pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/reference/openfast not available")
-def test_conversion_script_reproduces_committed_file(tmp_path: Path) -> None:
-    """scripts/convert_reference.py is byte-reproducible and the committed data is up to date."""
-    script = REPO / "scripts" / "convert_reference.py"
-    spec = importlib.util.spec_from_file_location("convert_reference", script)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    npz, case_json = module.convert_case(SHARED / "rigid_rated_aero", tmp_path)
+def test_conversion_reproduces_committed_file(tmp_path: Path) -> None:
+    """``kanewt reference convert`` is byte-reproducible and the committed data is up to date."""
+    from harness.cli import main
+    from harness.results.convert import convert_case
+
+    npz, case_json = convert_case(SHARED / "rigid_rated_aero", tmp_path)
     committed = REPO / "reference" / "openfast"
     assert npz.read_bytes() == (committed / "rigid_rated_aero.npz").read_bytes()
     assert case_json.read_bytes() == (committed / "rigid_rated_aero.case.json").read_bytes()
-    assert module.main(["--shared", str(tmp_path / "missing")]) == 2
+    assert main(["reference", "convert", "--shared", str(tmp_path / "missing")]) == 2
+    assert main(["reference", "convert", "--shared", str(SHARED), "--out", str(tmp_path / "all"),
+                 "rigid_rated_aero"]) == 0
+    assert (tmp_path / "all" / "rigid_rated_aero.npz").read_bytes() == npz.read_bytes()

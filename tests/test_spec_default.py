@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from harness.deck.reader import read_deck
-from harness.spec import default_spec, default_spec_dir, load_spec, spec_hash
+from harness.run.inputs import load_spec
+from harness.spec import default_spec, default_spec_dir, spec_hash
 from harness.spec.model import SECTIONS, compare_specs, iter_fields
 from harness.spec.validate import validation_problems
 

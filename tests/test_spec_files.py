@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from harness.errors import SpecError
-from harness.spec import default_spec, default_spec_dir, load_spec, spec_hash
+from harness.run.inputs import load_spec
+from harness.spec import default_spec, default_spec_dir, spec_hash
 from harness.spec.files import read_spec, write_spec
 from harness.spec.model import compare_specs
 

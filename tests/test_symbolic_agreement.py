@@ -88,12 +88,12 @@ def test_every_method_that_derives_a_set_agrees(set_name, tmp_path):
     import casadi as ca
 
     from backends.lagrange_symbolic.derive import METHODS
-    from backends.lagrange_symbolic.measure import run_one
+    from harness.studies.derivation_cost.measure import run_one, symbolic_derivation
 
     funs = {}
     for m in METHODS:
         path = tmp_path / f"{m}.casadi"
-        rec = run_one(m, set_name, budget_s=1800.0, save=path)
+        rec = run_one(symbolic_derivation(), m, set_name, budget_s=1800.0, save=path)
         if rec["status"] == "ok":
             funs[m] = ca.Function.load(str(path))
     if len(funs) < 2:

@@ -10,20 +10,27 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from backends.lagrange_symbolic import cost
-from backends.lagrange_symbolic.cli import derive_command
 from backends.lagrange_symbolic.dofsets import DOF_SETS, resolve_dofs
-from backends.lagrange_symbolic.measure import REPO, run_one
+from harness.cli import main
 from harness.errors import KanewtError
+from harness.paths import REPO_ROOT as REPO
+from harness.studies.derivation_cost import hierarchy
+from harness.studies.derivation_cost.analysis import loglog_slope, ratios
+from harness.studies.derivation_cost.cli import derive_command
+from harness.studies.derivation_cost.figure import figure_png
+from harness.studies.derivation_cost.measure import run_one, symbolic_derivation
+from harness.studies.derivation_cost.statement import markdown_table, statement
 
 COUNTS = ("ops_raw", "ops_cse", "n_cse_symbols", "casadi_instructions")
+DERIVATION = symbolic_derivation()
+PAIRS = DERIVATION.pairs
 
 
 def test_operation_counts_are_deterministic():
     """Two fresh processes give identical operation counts; for symengine even with different Python hash
     seeds (its expression order does not depend on Python's string hashing)."""
-    a = run_one("kane_se", "tower1", budget_s=120)
-    b = run_one("kane_se", "tower1", budget_s=120)
+    a = run_one(DERIVATION, "kane_se", "tower1", budget_s=120)
+    b = run_one(DERIVATION, "kane_se", "tower1", budget_s=120)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS), {k: (a[k], b[k]) for k in COUNTS}
     assert a["ops_raw"] > a["ops_cse"] > 0
@@ -39,13 +46,13 @@ def test_operation_counts_are_deterministic():
 def test_sympy_counts_are_deterministic_under_the_measurement_seed(small_table):
     rows = {(r["method"], r["dof_set"]): r for r in small_table[0]["runs"]}
     a = rows[("kane", "tfa1")]
-    b = run_one("kane", "tfa1", budget_s=120)
+    b = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS)
 
 
 def test_budget_is_enforced_and_the_stage_reported():
-    r = run_one("lagrange", "tower1", budget_s=6.0)
+    r = run_one(DERIVATION, "lagrange", "tower1", budget_s=6.0)
     assert r["status"] == "timeout"
     assert r["stage"] in ("kinematics", "derive")
     assert r["wall_s"] < 12.0
@@ -61,8 +68,8 @@ def test_unknown_dof_set_is_a_user_error():
 @pytest.fixture(scope="module")
 def small_table(tmp_path_factory):
     out = tmp_path_factory.mktemp("cost") / "cost.json"
-    table = cost.run_hierarchy(["tfa1", "tower1"], ["lagrange_se", "kane_se", "kane"], budget_s=90.0,
-                               repeats=1, compile_c=False, out=out)
+    table = hierarchy.run_hierarchy(DERIVATION, ["tfa1", "tower1"], ["lagrange_se", "kane_se", "kane"],
+                                    budget_s=90.0, repeats=1, compile_c=False, out=out)
     return table, out
 
 
@@ -85,14 +92,14 @@ def test_table_records_each_run(small_table):
 def test_ratios_slopes_and_statement(small_table):
     table, _ = small_table
     rows = {(r["method"], r["dof_set"]): r for r in table["runs"]}
-    rat = cost.ratios(table, "ops_cse")["symengine"]
+    rat = ratios(table, PAIRS, "ops_cse")["symengine"]
     for s in ("tfa1", "tower1"):
         assert rat[s] == pytest.approx(rows[("lagrange_se", s)]["ops_cse"] / rows[("kane_se", s)]["ops_cse"])
     pts = [(1.0, 2.0), (2.0, 8.0), (4.0, 32.0)]
-    assert cost.loglog_slope(pts) == pytest.approx(2.0)
-    text = cost.statement(table)
+    assert loglog_slope(pts) == pytest.approx(2.0)
+    text = statement(table, PAIRS)
     assert "symengine pair" in text and "Largest model derived" in text
-    md = cost.markdown_table(table)
+    md = markdown_table(table)
     assert md.count("\n") == len(table["runs"]) + 1
 
 
@@ -108,16 +115,16 @@ def test_censored_ratios_are_bounds():
                       "repeats": 1},
              "runs": [row("lagrange", "tfa1", "ok", 8.0), row("kane", "tfa1", "ok", 1.0),
                       row("lagrange", "tower1", "timeout"), row("kane", "tower1", "ok", 12.0)]}
-    rat = cost.ratios(table, "derive_s")["sympy"]
+    rat = ratios(table, PAIRS, "derive_s")["sympy"]
     assert rat["tfa1"] == pytest.approx(8.0)
     assert rat["tower1"].startswith("> 4.92 ")   # (budget - 1 s imports) / Kane time
-    text = cost.statement(table)
+    text = statement(table, PAIRS)
     assert "sympy: Kane derives faster than Lagrange on 2 of 2 DOF sets." in text
 
 
 def test_figure_is_a_png(small_table):
     table, _ = small_table
-    png = cost.figure_png(table)
+    png = figure_png(table)
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
 
 
@@ -136,7 +143,7 @@ def test_sets_containing_a_timed_out_set_are_skipped(monkeypatch):
     sets that do not contain it."""
     calls = []
 
-    def fake(method, dofs, **kw):
+    def fake(derivation, method, dofs, **kw):
         calls.append((method, dofs))
         status = "timeout" if (method, dofs) == ("kane", "tower1") else "ok"
         rec = {"method": method, "dof_set": dofs, "dofs": list(DOF_SETS[dofs]), "n_dof": len(DOF_SETS[dofs]),
@@ -145,8 +152,32 @@ def test_sets_containing_a_timed_out_set_are_skipped(monkeypatch):
             rec.update(derive_s=1.0, ops_raw=10, ops_cse=5, cse_s=0.1, wall_s=2.0)
         return rec
 
-    monkeypatch.setattr(cost, "run_one", fake)
-    table = cost.run_hierarchy(["tfa1", "tower1", "tower", "reduced"], ["kane"], budget_s=5.0, compile_c=False)
+    monkeypatch.setattr(hierarchy, "run_one", fake)
+    table = hierarchy.run_hierarchy(DERIVATION, ["tfa1", "tower1", "tower", "reduced"], ["kane"], budget_s=5.0,
+                                    compile_c=False)
     status = {r["dof_set"]: r["status"] for r in table["runs"]}
     assert status == {"tfa1": "ok", "tower1": "timeout", "tower": "skipped", "reduced": "skipped"}
     assert calls == [("kane", "tfa1"), ("kane", "tower1")]
+
+
+def test_derive_is_a_study_command_with_an_alias(capsys):
+    """``kanewt study derive`` and its alias ``kanewt derive`` are one command; an unknown method is a user
+    error (exit 2, one line)."""
+    assert main(["study", "derive", "--help"]) == 0
+    assert main(["derive", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "Usage: kanewt study derive [OPTIONS]" in out and "Usage: kanewt derive [OPTIONS]" in out
+    assert out.count("--hierarchy [ci|all]") == 2
+    assert main(["derive", "--method", "hamilton", "--dofs", "tfa1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--method 'hamilton': not one of lagrange, lagrange_se, kane, kane_se" in err
+
+
+def test_reference_statement_is_unchanged_by_the_move():
+    """The statement and table of the stored hierarchy (reference/derivation/derivation_cost.json) from the
+    study's analysis: the published numbers' wording."""
+    table = json.loads((REPO / "reference" / "derivation" / "derivation_cost.json").read_text())
+    text = statement(table, PAIRS)
+    assert text.splitlines()[1] == "Budget 1800 s per derivation, 1-3 fresh process(es) per measurement (medians)."
+    assert "sympy: Kane derives faster than Lagrange on 9 of 9 DOF sets." in text
+    assert markdown_table(table).count("\n") == len(table["runs"]) + 1

@@ -3,8 +3,9 @@
 Two registered backends run the same cases from one shared kinematic description
 (:mod:`.kinematics`): ``lagrange_symbolic`` (structured Euler-Lagrange in symengine by default;
 ``--option method=lagrange`` for sympy's LagrangesMethod) and ``kane_symbolic`` (Jacobian Kane in
-symengine by default; ``--option method=kane`` for sympy's KanesMethod). The derivation-cost study is in
-:mod:`.cost` and the ``kanewt derive`` command in :mod:`.cli`.
+symengine by default; ``--option method=kane`` for sympy's KanesMethod). ``lagrange_symbolic`` also offers
+the four derivations to the derivation-cost study (:mod:`harness.studies.derivation_cost`, ``kanewt study
+derive``) as its ``derivation`` capability: one derivation is measured in a fresh process by :mod:`.worker`.
 """
 
 from __future__ import annotations
@@ -16,8 +17,15 @@ if TYPE_CHECKING:
 
 
 def backends() -> list[Backend]:
+    from backends.lagrange_symbolic.derive import METHODS, PAIRS
+    from backends.lagrange_symbolic.dofsets import CI_SETS, DOF_SETS, resolve_dofs
+    from backends.lagrange_symbolic.labour import labour
     from harness.results import kanewt_version
+    from harness.run.capabilities import Derivation
     from harness.run.registry import Backend
+
+    derivation = Derivation(methods=METHODS, pairs=PAIRS, dof_sets=DOF_SETS, ci_sets=CI_SETS,
+                            resolve_dofs=resolve_dofs, worker="backends.lagrange_symbolic.worker", labour=labour)
 
     def lagrange(spec, case, options):
         from backends.lagrange_symbolic.simulate import simulate_case
@@ -34,7 +42,7 @@ def backends() -> list[Backend]:
     return [
         Backend(name="lagrange_symbolic",
                 description="ElastoDyn-class model derived symbolically by Euler-Lagrange (symengine or sympy)",
-                simulate=lagrange, version=kanewt_version),
+                simulate=lagrange, version=kanewt_version, derivation=derivation),
         Backend(name="kane_symbolic",
                 description="ElastoDyn-class model derived symbolically by Kane's method (symengine or sympy)",
                 simulate=kane, version=kanewt_version),

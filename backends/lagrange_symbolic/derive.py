@@ -29,8 +29,6 @@ from backends.lagrange_symbolic.symlib import SymLib
 from harness.errors import KanewtError
 
 METHODS: tuple[str, ...] = ("lagrange", "lagrange_se", "kane", "kane_se")
-LAGRANGE_METHODS = ("lagrange", "lagrange_se")
-KANE_METHODS = ("kane", "kane_se")
 #: The Lagrange/Kane pairs on the same library.
 PAIRS: dict[str, tuple[str, str]] = {"sympy": ("lagrange", "kane"), "symengine": ("lagrange_se", "kane_se")}
 

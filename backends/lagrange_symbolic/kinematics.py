@@ -1,7 +1,7 @@
 """The one symbolic description of the turbine that every derivation (Lagrange or Kane) starts from.
 
-It is ElastoDyn's kinematics (``design/elastodyn.md`` sections 2-5; ElastoDyn.f90 SetCoordSy,
-CalculatePositions at OpenFAST v5.0.0) written for symbolic differentiation, in ElastoDyn's internal
+It is ElastoDyn's kinematics (ElastoDyn.f90 SetCoordSy, CalculatePositions and CalculateAngularPosVelPAcc
+at OpenFAST v5.0.0) written for symbolic differentiation, in ElastoDyn's internal
 basis ``(x, z, -y)`` (downwind, up, minus lateral). Frames, each with its angular velocity and the
 "up" unit vector z2 in its own components:
 
@@ -166,36 +166,67 @@ def smll_rot_trans(lib: SymLib, t1: Expr, t3: Expr) -> tuple[list[list[Expr]], E
     return rows, w
 
 
+@dataclass
+class _Builder:
+    """The description under construction: the library, the coordinates, what is built so far and the
+    labour count ``au`` (what the model author writes, by kind)."""
+
+    lib: SymLib
+    dofs: tuple[str, ...]
+    coords: Mapping[str, tuple[Expr, Expr]]
+    frames: dict[str, Frame] = field(default_factory=dict)
+    points: list[PointMass] = field(default_factory=list)
+    rigid: list[RigidInertia] = field(default_factory=list)
+    flex: list[FlexBody] = field(default_factory=list)
+    au: Counter = field(default_factory=Counter)
+
+    def q(self, d: str) -> Expr:
+        return self.coords[d][0] if d in self.coords else self.lib.zero
+
+    def qd(self, d: str) -> Expr:
+        return self.coords[d][1] if d in self.coords else self.lib.zero
+
+    @property
+    def fa(self) -> list[int]:
+        return [i for i in (1, 2) if f"TFA{i}" in self.coords]
+
+    @property
+    def ss(self) -> list[int]:
+        return [i for i in (1, 2) if f"TSS{i}" in self.coords]
+
+
 def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, Expr]],
              yaw_spring: bool = True) -> Description:
     """The turbine with active ``dofs``. ``coords[d] = (q_d, dq_d/dt)`` for every active DOF and every
     inactive DOF that keeps a value (see :mod:`.dofsets`); DOFs absent from ``coords`` are zero."""
-    dofs = tuple(d for d in DOF_NAMES if d in set(dofs))
-    C = lib.const
-    zero, half = lib.zero, lib.rational(1, 2)
-    au: Counter = Counter()   # what the model author writes, by kind (the labour count)
+    b = _Builder(lib, tuple(d for d in DOF_NAMES if d in set(dofs)), coords)
+    v_o_a, h_o = _tower(b)
+    t_b = _tower_top_frame(b)
+    v_q_c, h_q = _nacelle_and_shaft(b, t_b, v_o_a, h_o)
+    for k in (1, 2, 3):
+        _blade(b, k, v_q_c, h_q)
+    springs, dampers = _springs_and_dampers(b, yaw_spring)
+    return Description(
+        lib=lib, dofs=b.dofs, q=[coords[d][0] for d in b.dofs], u=[coords[d][1] for d in b.dofs],
+        prescribed=[coords[d] for d in DOF_NAMES if d in coords and d not in b.dofs],
+        frames=b.frames, points=b.points, rigid=b.rigid, flex=b.flex, springs=springs, dampers=dampers,
+        gravity=lib.const("g"), coords=dict(coords), authored=b.au)
 
-    def q(d: str) -> Expr:
-        return coords[d][0] if d in coords else zero
 
-    def qd(d: str) -> Expr:
-        return coords[d][1] if d in coords else zero
+def _tower(b: _Builder) -> tuple[Vec, Expr]:
+    """Frame a, the tower as a flexible body in a, and the tower top O: its velocity (a components) and
+    height. O (ED rZO, ED.f90:6706-6713) moves along a1 by ``q_FA1 + q_FA2``, along a3 by the side-to-side
+    DOFs and along a2 by the axial shortening."""
+    lib, C, q, qd, zero, half = b.lib, b.lib.const, b.q, b.qd, b.lib.zero, b.lib.rational(1, 2)
+    fa, ss = b.fa, b.ss
 
-    fa = [i for i in (1, 2) if f"TFA{i}" in coords]
-    ss = [i for i in (1, 2) if f"TSS{i}" in coords]
-    frames: dict[str, Frame] = {}
-    points: list[PointMass] = []
-    rigid: list[RigidInertia] = []
-    flex: list[FlexBody] = []
-
-    # ---- tower top O (ED rZO, ED.f90:6706-6713): a1 (q_FA1 + q_FA2), a2 axial shortening, a3 SS
     def quad(fam: str, idx: list[int], x: dict[int, Expr], y: dict[int, Expr]) -> Expr:
         """sum_ij S_top_ij x_i y_j with the symmetric tower-top axial-reduction matrix."""
         out = zero
         for i in idx:
             for j in idx:
-                a, b = min(i, j), max(i, j)
-                out += C(f"Twr_S{fam}_top{a}{b}") * x[i] * y[j]
+                a, c = min(i, j), max(i, j)
+                out += C(f"Twr_S{fam}_top{a}{c}") * x[i] * y[j]
         return out
 
     qfa = {i: q(f"TFA{i}") for i in fa}
@@ -205,11 +236,9 @@ def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, 
     v_o_a = (sum(ufa.values(), zero), -quad("FA", fa, qfa, ufa) - quad("SS", ss, qss, uss),
              sum(uss.values(), zero))
     h_o = -half * (quad("FA", fa, qfa, qfa) + quad("SS", ss, qss, qss))
-    au["point velocity"] += 1
-    au["height"] += 1
-    frames["a"] = Frame("a", (zero, zero, zero), (zero, lib.one, zero))
-
-    # ---- tower: flexible body in frame a
+    b.au["point velocity"] += 1
+    b.au["height"] += 1
+    b.frames["a"] = Frame("a", (zero, zero, zero), (zero, lib.one, zero))
     tf = tower_features(fa, ss)
     if tf:
         vel, hgt = [], []
@@ -229,151 +258,165 @@ def describe(lib: SymLib, dofs: Sequence[str], coords: Mapping[str, tuple[Expr, 
                     s, sd = -qi * qj, -(ui * qj + qi * uj)
                 vel.append((zero, sd, zero))
                 hgt.append(s)
-            au["flexible feature"] += 1
-            au["height"] += 1
+            b.au["flexible feature"] += 1
+            b.au["height"] += 1
         gram = {(i, j): C(gram_name("Twr", TOWER_CANON, tf[i], tf[j]))
                 for i in range(len(tf)) for j in range(i, len(tf))}
-        flex.append(FlexBody("tower", "a", tf, vel, hgt, gram, [C(f"Twr_mu_{f}") for f in tf]))
+        b.flex.append(FlexBody("tower", "a", tf, vel, hgt, gram, [C(f"Twr_mu_{f}") for f in tf]))
+    return v_o_a, h_o
 
-    # ---- tower-top frame b
-    th_fa = -sum((C(f"Twr_dphiFA_top{i}") * qfa[i] for i in fa), zero)
-    th_ss = sum((C(f"Twr_dphiSS_top{i}") * qss[i] for i in ss), zero)
-    thd_fa = -sum((C(f"Twr_dphiFA_top{i}") * ufa[i] for i in fa), zero)
-    thd_ss = sum((C(f"Twr_dphiSS_top{i}") * uss[i] for i in ss), zero)
+
+def _tower_top_frame(b: _Builder) -> list[list[Expr]]:
+    """Frame b, the quaternion ``SmllRotTrans`` of the tower-top slopes, with the exact angular velocity
+    of that rotation; returns its rows ``T_b`` (b's unit vectors in a components)."""
+    lib, C, zero, half = b.lib, b.lib.const, b.lib.zero, b.lib.rational(1, 2)
+    fa, ss = b.fa, b.ss
+    th_fa = -sum((C(f"Twr_dphiFA_top{i}") * b.q(f"TFA{i}") for i in fa), zero)
+    th_ss = sum((C(f"Twr_dphiSS_top{i}") * b.q(f"TSS{i}") for i in ss), zero)
+    thd_fa = -sum((C(f"Twr_dphiFA_top{i}") * b.qd(f"TFA{i}") for i in fa), zero)
+    thd_ss = sum((C(f"Twr_dphiSS_top{i}") * b.qd(f"TSS{i}") for i in ss), zero)
     t_b, w = smll_rot_trans(lib, th_ss, th_fa)
     h = (half * th_ss, zero, half * th_fa)
     hd = (half * thd_ss, zero, half * thd_fa)
     wd = -dot(h, hd) / w
     # angular velocity of the quaternion (w, h): 2 (w h' - w' h + h x h'), in a, then in b components
     om_b = matvec(t_b, scale(2, add(scale(w, hd), scale(-wd, h), cross(h, hd))))
-    up_b = matvec(t_b, frames["a"].up)
-    frames["b"] = Frame("b", om_b, up_b)
-    au["frame rotation"] += 1
-    au["angular velocity"] += 1
+    up_b = matvec(t_b, b.frames["a"].up)
+    b.frames["b"] = Frame("b", om_b, up_b)
+    b.au["frame rotation"] += 1
+    b.au["angular velocity"] += 1
+    return t_b
 
-    # ---- nacelle d: yaw about b2
+
+def _nacelle_and_shaft(b: _Builder, t_b: list[list[Expr]], v_o_a: Vec, h_o: Expr) -> tuple[Vec, Expr]:
+    """Frames d (nacelle, yaw about b2) and c (shaft, tilt), the nacelle, hub and generator; returns the
+    velocity (c components) and height of the apex Q."""
+    lib, C, q, qd, zero = b.lib, b.lib.const, b.q, b.qd, b.lib.zero
+    om_b, up_b = b.frames["b"].omega, b.frames["b"].up
     cy, sy = lib.cos(q("Yaw")), lib.sin(q("Yaw"))
     r_db = [[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]]
     om_d = add(matvec(r_db, om_b), (zero, qd("Yaw"), zero))
     up_d = matvec(r_db, up_b)
-    frames["d"] = Frame("d", om_d, up_d)
+    b.frames["d"] = Frame("d", om_d, up_d)
     v_o_d = matvec(r_db, matvec(t_b, v_o_a))
-    au["frame rotation"] += 1
-    au["angular velocity"] += 1
+    b.au["frame rotation"] += 1
+    b.au["angular velocity"] += 1
     r_ou = (C("NacCMxn"), C("NacCMzn"), zero)
-    points.append(PointMass("nacelle", "d", C("NacMass"), add(v_o_d, cross(om_d, r_ou)), h_o + dot(up_d, r_ou)))
-    rigid.append(RigidInertia("nacelle", "d", [[0, 0, 0], [0, C("Nacd2Iner"), 0], [0, 0, 0]], om_d))
-    au["point velocity"] += 1
-    au["height"] += 1
-    au["inertia"] += 1
-
-    # ---- shaft c: tilt (constant)
+    b.points.append(PointMass("nacelle", "d", C("NacMass"), add(v_o_d, cross(om_d, r_ou)), h_o + dot(up_d, r_ou)))
+    b.rigid.append(RigidInertia("nacelle", "d", [[0, 0, 0], [0, C("Nacd2Iner"), 0], [0, 0, 0]], om_d))
+    b.au["point velocity"] += 1
+    b.au["height"] += 1
+    b.au["inertia"] += 1
     ct, st = lib.cos(C("ShftTilt")), lib.sin(C("ShftTilt"))
     r_cd = [[ct, st, 0], [-st, ct, 0], [0, 0, 1]]
     om_c = matvec(r_cd, om_d)
     up_c = matvec(r_cd, up_d)
-    frames["c"] = Frame("c", om_c, up_c)
-    au["frame rotation"] += 1
+    b.frames["c"] = Frame("c", om_c, up_c)
+    b.au["frame rotation"] += 1
     r_oq = (C("OverHang") + C("Twr2Shft") * st, C("Twr2Shft") * ct, zero)
     v_q_c = add(matvec(r_cd, v_o_d), cross(om_c, r_oq))
     h_q = h_o + dot(up_c, r_oq)
-    points.append(PointMass("hub", "c", C("HubMass"), v_q_c, h_q))
-    au["point velocity"] += 1
-    au["height"] += 1
-    psi = q("GeAz") + q("DrTr")
+    b.points.append(PointMass("hub", "c", C("HubMass"), v_q_c, h_q))
+    b.au["point velocity"] += 1
+    b.au["height"] += 1
     psid = qd("GeAz") + qd("DrTr")
     # hub inertia about the shaft (HubIner), generator inertia about c1 spinning at GBRatio * dq_GeAz/dt
-    rigid.append(RigidInertia("hub", "c", [[C("HubIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
-                              add(om_c, (psid, zero, zero))))
-    rigid.append(RigidInertia("generator", "c", [[C("GenIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
-                              add(om_c, (C("GBRatio") * qd("GeAz"), zero, zero))))
-    au["angular velocity"] += 2
-    au["inertia"] += 2
+    b.rigid.append(RigidInertia("hub", "c", [[C("HubIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
+                                add(om_c, (psid, zero, zero))))
+    b.rigid.append(RigidInertia("generator", "c", [[C("GenIner"), 0, 0], [0, 0, 0], [0, 0, 0]],
+                                add(om_c, (C("GBRatio") * qd("GeAz"), zero, zero))))
+    b.au["angular velocity"] += 2
+    b.au["inertia"] += 2
+    return v_q_c, h_q
 
-    # ---- blades
-    for k in (1, 2, 3):
-        modes = blade_modes(dofs, k)
-        ang = psi + 2 * lib.pi * lib.rational(k - 1, 3)
-        r_gc = _rot_x(lib.cos(ang), lib.sin(ang))
-        cb, sb = lib.cos(C(f"PreCone{k}")), lib.sin(C(f"PreCone{k}"))
-        cp, sp = lib.cos(C("BlPitch")), lib.sin(C("BlPitch"))
-        # j = pitch(cone(g)): i = [[cb,0,-sb],[0,1,0],[sb,0,cb]] g ; j = [[cp,-sp,0],[sp,cp,0],[0,0,1]] i
-        r_jg = [[cp * cb, -sp, -cp * sb], [sp * cb, cp, -sp * sb], [sb, 0, cb]]
-        om_g = add(matvec(r_gc, om_c), (psid, zero, zero))
-        om_j = matvec(r_jg, om_g)
-        up_j = matvec(r_jg, matvec(r_gc, up_c))
-        fname = f"j{k}"
-        frames[fname] = Frame(fname, om_j, up_j)
-        au["frame rotation"] += 2
-        au["angular velocity"] += 1
-        v_q_j = matvec(r_jg, matvec(r_gc, v_q_c))
-        feats = blade_features(modes)
-        vel, hgt = [], []
-        e1, e2, e3 = (lib.one, zero, zero), (zero, lib.one, zero), (zero, zero, lib.one)
-        for f in feats:
-            if f == "1":
-                vel.append(v_q_j)
-                hgt.append(h_q)
-            elif f == "rho":
-                vel.append(cross(om_j, e3))
-                hgt.append(up_j[2])
-            elif f[:3] in ("Phi", "Psi"):
-                d = f"B{k}{f[3:]}"
-                e = e1 if f[:3] == "Phi" else e2
-                vel.append(add(scale(qd(d), e), scale(q(d), cross(om_j, e))))
-                hgt.append(q(d) * dot(up_j, e))
+
+def _blade(b: _Builder, k: int, v_q_c: Vec, h_q: Expr) -> None:
+    """Frames g_k (azimuth ``psi + 2 pi (k-1)/3`` about c1) and j_k (coned, pitched) and blade k as a
+    flexible body in j_k."""
+    lib, C, q, qd, zero, half = b.lib, b.lib.const, b.q, b.qd, b.lib.zero, b.lib.rational(1, 2)
+    om_c, up_c = b.frames["c"].omega, b.frames["c"].up
+    psi = q("GeAz") + q("DrTr")
+    psid = qd("GeAz") + qd("DrTr")
+    modes = blade_modes(b.dofs, k)
+    ang = psi + 2 * lib.pi * lib.rational(k - 1, 3)
+    r_gc = _rot_x(lib.cos(ang), lib.sin(ang))
+    cb, sb = lib.cos(C(f"PreCone{k}")), lib.sin(C(f"PreCone{k}"))
+    cp, sp = lib.cos(C("BlPitch")), lib.sin(C("BlPitch"))
+    # j = pitch(cone(g)): i = [[cb,0,-sb],[0,1,0],[sb,0,cb]] g ; j = [[cp,-sp,0],[sp,cp,0],[0,0,1]] i
+    r_jg = [[cp * cb, -sp, -cp * sb], [sp * cb, cp, -sp * sb], [sb, 0, cb]]
+    om_g = add(matvec(r_gc, om_c), (psid, zero, zero))
+    om_j = matvec(r_jg, om_g)
+    up_j = matvec(r_jg, matvec(r_gc, up_c))
+    fname = f"j{k}"
+    b.frames[fname] = Frame(fname, om_j, up_j)
+    b.au["frame rotation"] += 2
+    b.au["angular velocity"] += 1
+    v_q_j = matvec(r_jg, matvec(r_gc, v_q_c))
+    feats = blade_features(modes)
+    vel, hgt = [], []
+    e1, e2, e3 = (lib.one, zero, zero), (zero, lib.one, zero), (zero, zero, lib.one)
+    for f in feats:
+        if f == "1":
+            vel.append(v_q_j)
+            hgt.append(h_q)
+        elif f == "rho":
+            vel.append(cross(om_j, e3))
+            hgt.append(up_j[2])
+        elif f[:3] in ("Phi", "Psi"):
+            d = f"B{k}{f[3:]}"
+            e = e1 if f[:3] == "Phi" else e2
+            vel.append(add(scale(qd(d), e), scale(q(d), cross(om_j, e))))
+            hgt.append(q(d) * dot(up_j, e))
+        else:
+            da, db = f"B{k}{f[1:3]}", f"B{k}{f[3:5]}"
+            if da == db:
+                s, sd = -half * q(da) * q(da), -q(da) * qd(da)
             else:
-                da, db = f"B{k}{f[1:3]}", f"B{k}{f[3:5]}"
-                if da == db:
-                    s, sd = -half * q(da) * q(da), -q(da) * qd(da)
-                else:
-                    s, sd = -q(da) * q(db), -(qd(da) * q(db) + q(da) * qd(db))
-                vel.append(add(scale(sd, e3), scale(s, cross(om_j, e3))))
-                hgt.append(s * up_j[2])
-            au["flexible feature"] += 1
-            au["height"] += 1
-        gram = {(i, j): C(gram_name("Bl", BLADE_CANON, feats[i], feats[j]))
-                for i in range(len(feats)) for j in range(i, len(feats))}
-        mu = [C(gram_name("Bl", BLADE_CANON, "1", f)) for f in feats]
-        flex.append(FlexBody(f"blade{k}", fname, feats, vel, hgt, gram, mu))
+                s, sd = -q(da) * q(db), -(qd(da) * q(db) + q(da) * qd(db))
+            vel.append(add(scale(sd, e3), scale(s, cross(om_j, e3))))
+            hgt.append(s * up_j[2])
+        b.au["flexible feature"] += 1
+        b.au["height"] += 1
+    gram = {(i, j): C(gram_name("Bl", BLADE_CANON, feats[i], feats[j]))
+            for i in range(len(feats)) for j in range(i, len(feats))}
+    mu = [C(gram_name("Bl", BLADE_CANON, "1", f)) for f in feats]
+    b.flex.append(FlexBody(f"blade{k}", fname, feats, vel, hgt, gram, mu))
 
-    # ---- springs and dampers
+
+def _springs_and_dampers(b: _Builder, yaw_spring: bool) -> tuple[list[Spring], list[Damper]]:
+    """Modal stiffness and damping of tower and blades, the drivetrain spring-damper and (optionally)
+    ServoDyn's yaw spring-damper."""
+    C, zero, dofs = b.lib.const, b.lib.zero, b.dofs
     springs: list[Spring] = []
     dampers: list[Damper] = []
-    for fam, idx in (("FA", fa), ("SS", ss)):
+    for fam, idx in (("FA", b.fa), ("SS", b.ss)):
         act = [i for i in idx if f"T{fam}{i}" in dofs]
         if act:
             names = [f"T{fam}{i}" for i in act]
             springs.append(Spring(names, [[C(f"Twr_K_{fam}{min(i, j)}{max(i, j)}") for j in act] for i in act],
                                   [zero] * len(act)))
             dampers.append(Damper(names, [[C(f"Twr_C_{fam}{i}{j}") for j in act] for i in act]))
-            au["spring"] += 1
-            au["damper"] += 1
+            b.au["spring"] += 1
+            b.au["damper"] += 1
     for k in (1, 2, 3):
         modes = blade_modes(dofs, k)
         for group in ([m for m in modes if m != "E1"], [m for m in modes if m == "E1"]):
             if not group:
                 continue
             names = [f"B{k}{m}" for m in group]
-            springs.append(Spring(names, [[C(blade_stiffness_name(a, b)) for b in group] for a in group],
+            springs.append(Spring(names, [[C(blade_stiffness_name(a, c)) for c in group] for a in group],
                                   [zero] * len(group)))
-            dampers.append(Damper(names, [[C(blade_damping_name(a, b)) for b in group] for a in group]))
-            au["spring"] += 1
-            au["damper"] += 1
+            dampers.append(Damper(names, [[C(blade_damping_name(a, c)) for c in group] for a in group]))
+            b.au["spring"] += 1
+            b.au["damper"] += 1
     if "DrTr" in dofs:
         springs.append(Spring(["DrTr"], [[C("DTTorSpr")]], [zero]))
         dampers.append(Damper(["DrTr"], [[C("DTTorDmp")]]))
-        au["spring"] += 1
-        au["damper"] += 1
+        b.au["spring"] += 1
+        b.au["damper"] += 1
     if "Yaw" in dofs and yaw_spring:
         springs.append(Spring(["Yaw"], [[C("YawSpr")]], [C("YawNeut")]))
         dampers.append(Damper(["Yaw"], [[C("YawDamp")]]))
-        au["spring"] += 1
-        au["damper"] += 1
-
-    return Description(
-        lib=lib, dofs=dofs, q=[coords[d][0] for d in dofs], u=[coords[d][1] for d in dofs],
-        prescribed=[coords[d] for d in DOF_NAMES if d in coords and d not in dofs],
-        frames=frames, points=points, rigid=rigid, flex=flex, springs=springs, dampers=dampers,
-        gravity=C("g"), coords=dict(coords), authored=au)
-
+        b.au["spring"] += 1
+        b.au["damper"] += 1
+    return springs, dampers

@@ -82,6 +82,3 @@ def matvec(m: Sequence[Sequence[Any]], v: Vec) -> Vec:
     rows of ``m`` are the child's unit vectors in parent components."""
     return tuple(m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] for i in range(3))  # type: ignore[return-value]
 
-
-def matmul(a: Sequence[Sequence[Any]], b: Sequence[Sequence[Any]]) -> list[list[Any]]:
-    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)] for i in range(3)]

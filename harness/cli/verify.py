@@ -3,31 +3,27 @@
 Each is a :class:`click.Command` the main group (``harness.cli``) attaches; exit codes follow the CLI's
 contract: 0 success, 1 a comparison, gate or benchmark regression failed, 2 bad input (a
 :class:`harness.errors.KanewtError`, printed on one line by ``harness.cli.main``).
-
-Running this module (``python -m harness.cli.verify COMMAND ...``) gives the same commands in a small
-stand-alone group with the same error handling, which the nightly tests use as a subprocess.
 """
 
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
+from harness.cli.options import deck_option, spec_option, split_list
 from harness.errors import KanewtError
+
+if TYPE_CHECKING:
+    from harness.results import Result
+    from harness.spec.cases import Case
+    from harness.spec.model import TurbineSpec
 
 __all__ = ["compare", "report", "nightly", "bench", "COMMANDS"]
 
 _RESULT_SUFFIXES = (".out", ".outb", ".out.gz")
-
-
-def _split_list(text: str | None) -> list[str] | None:
-    if text is None:
-        return None
-    items = [t.strip() for t in text.split(",") if t.strip()]
-    return items or None
 
 
 def _parse_window(text: str | None) -> tuple[float, float] | None:
@@ -50,10 +46,38 @@ def _is_result_path(text: str) -> bool:
     return Path(text).is_file() or text.lower().endswith(_RESULT_SUFFIXES)
 
 
+def _results(inputs: tuple[str, ...], spec: TurbineSpec, case: Case, quiet: bool) -> list[tuple[str, Result]]:
+    """``(name, result)`` of each RESULT_OR_BACKEND: a result file of ``case`` read, or a backend run on
+    ``spec`` and ``case``."""
+    from harness.results import load_result
+
+    results = []
+    for item in inputs:
+        if _is_result_path(item):
+            res = load_result(item)
+            got = res.metadata.get("case")
+            if got and got != case.name:
+                raise KanewtError(f"{item} is a result of case {got}, not {case.name}")
+            results.append((str(res.metadata.get("backend") or Path(item).name), res))
+        else:
+            from harness.run.registry import get_backend
+            from harness.run.runner import run_backend
+
+            get_backend(item)  # a clear error for an unknown name before anything runs
+            res = run_backend(item, spec, case, quiet=quiet)
+            if not quiet:
+                click.echo(f"ran {item} on {case.name}: {case.sim.tmax:g} s simulated in "
+                           f"{res.metadata['wall_time_s']:.2f} s wall")
+            results.append((item, res))
+    return results
+
+
 # ---------------------------------------------------------------------------------------------- compare
 @click.command("compare")
 @click.argument("inputs", nargs=-1, required=True, metavar="RESULT_OR_BACKEND...")
 @click.option("--case", "case_name", required=True, help="Reference case (built-in name or case file).")
+@deck_option
+@spec_option
 @click.option("--channels", default=None, help="Comma-separated channels (default: the paper channels).")
 @click.option("--window", default=None, metavar="T0:T1", help="Compare over this window only (s).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
@@ -68,25 +92,27 @@ def _is_result_path(text: str) -> bool:
               help="Store the checked metrics as golden values (reference/golden).")
 @click.option("--quiet", is_flag=True, help="No progress bar; list only failing checks and the summary line.")
 @click.pass_context
-def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channels: str | None,
-            window: str | None, json_path: str | None, tol_path: str | None, tmax: float | None, ci: bool,
-            drift: bool, store_golden: bool, quiet: bool) -> None:
+def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: str | None, spec_path: str | None,
+            channels: str | None, window: str | None, json_path: str | None, tol_path: str | None,
+            tmax: float | None, ci: bool, drift: bool, store_golden: bool, quiet: bool) -> None:
     """Compare results or backends with the OpenFAST reference of --case.
 
     Each RESULT_OR_BACKEND is a result file (.out, .outb, .out.gz) or a backend name, which is then run
-    on the case. Prints channel, metric, value, tolerance and pass/fail and writes JSON; exits 1 when a
-    check fails its tolerance.
+    on the case with the turbine of --spec/--deck (default: the embedded one). Prints channel, metric,
+    value, tolerance and pass/fail and writes JSON; exits 1 when a check fails its tolerance.
     """
     from harness.atomicio import atomic_write
-    from harness.results import load_result
     from harness.results.reference import load_reference
-    from harness.spec.cases import get_case
+    from harness.run.inputs import resolve_inputs
     from harness.verify.compare import compare as run_compare
     from harness.verify.compare import comparison_document, drift_outcomes, format_table, write_golden
     from harness.verify.tolerances import load_tolerances
 
+    if store_golden and (deck or spec_path):
+        raise KanewtError("--write-golden stores the golden metrics of the embedded turbine: do not combine it "
+                          "with --spec or --deck")
     tol = load_tolerances(tol_path)
-    case = get_case(case_name)
+    spec, case = resolve_inputs(case_name, deck, spec_path)
     ref = load_reference(case.name)
     if ci:
         ci_tmax = tol.case(case.name).ci_tmax
@@ -95,27 +121,9 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channel
         tmax = ci_tmax
     if tmax is not None:
         case = case.with_sim(tmax=tmax)
-    chans = _split_list(channels)
+    chans = split_list(channels)
     win = _parse_window(window)
-    results = []
-    for item in inputs:
-        if _is_result_path(item):
-            res = load_result(item)
-            got = res.metadata.get("case")
-            if got and got != case.name:
-                raise KanewtError(f"{item} is a result of case {got}, not {case.name}")
-            results.append((str(res.metadata.get("backend") or Path(item).name), res))
-        else:
-            from harness.run.registry import get_backend
-            from harness.run.runner import run_backend
-            from harness.spec import default_spec
-
-            get_backend(item)  # a clear error for an unknown name before anything runs
-            res = run_backend(item, default_spec(), case, quiet=quiet)
-            if not quiet:
-                click.echo(f"ran {item} on {case.name}: {case.sim.tmax:g} s simulated in "
-                           f"{res.metadata['wall_time_s']:.2f} s wall")
-            results.append((item, res))
+    results = _results(inputs, spec, case, quiet)
     comps, drifts = [], []
     for name, res in results:
         comp = run_compare(res, ref, case=case.name, backend=name, tolerances=tol, channels=chans, window=win)
@@ -176,7 +184,7 @@ def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, bac
         names = list(case_names)
     else:
         raise KanewtError("give --case NAME (repeatable) or --all")
-    chosen = _split_list(backends) or sorted(available_backends())
+    chosen = split_list(backends) or sorted(available_backends())
     reports = report_cases(names, chosen, Path(out_dir), ResultStore(store_dir), tmax=tmax, run=not no_run,
                            index=True, echo=click.echo)
     if any(r.failed for r in reports):
@@ -277,23 +285,3 @@ def bench(ctx: click.Context, do_compare: bool, out_dir: str | None, select: str
 
 COMMANDS = (compare, report, nightly, bench)
 
-
-def _main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point with ``harness.cli.main``'s error handling."""
-    group = click.Group("kanewt", commands={c.name: c for c in COMMANDS})
-    try:
-        rv = group.main(args=argv, prog_name="kanewt", standalone_mode=False)
-    except KanewtError as exc:
-        click.echo("kanewt: error: " + "; ".join(s.strip() for s in str(exc).splitlines() if s.strip()),
-                   err=True)
-        return 2
-    except click.exceptions.Exit as exc:
-        return int(exc.exit_code)
-    except click.ClickException as exc:
-        click.echo(f"kanewt: error: {exc.format_message()}", err=True)
-        return 2
-    return rv if isinstance(rv, int) else 0
-
-
-if __name__ == "__main__":  # pragma: no cover - exercised through subprocess tests
-    sys.exit(_main())

@@ -49,7 +49,7 @@ def report_cases(cases: Sequence[str], backends: Sequence[str], out_root: Path, 
                  spec_path: str | None = None, index: bool = True,
                  echo: Callable[[str], None] | None = None) -> list[CaseReport]:
     """Build the report of every case in ``cases`` (and the index page when ``index``)."""
-    from harness.spec import load_spec
+    from harness.run.inputs import load_spec
 
     tol = tolerances or load_tolerances()
     spec = load_spec(spec_path)

@@ -1,8 +1,8 @@
 """Compact OpenFAST reference data shipped with kanewt (``reference/openfast/``).
 
 Each reference case ``<case>`` (``rated_steady``, ``free_decay_parked``, ``free_decay_spinning``,
-``rigid_rated_aero``) is stored as two package-data files made by ``scripts/convert_reference.py``
-from the OpenFAST v5 runs in ``../shared/reference/openfast/<case>/``:
+``rigid_rated_aero``) is stored as two package-data files made by ``kanewt reference convert``
+(:mod:`harness.results.convert`) from the OpenFAST v5 runs in ``../shared/reference/openfast/<case>/``:
 
 * ``<case>.npz`` (``numpy.savez_compressed``, no pickles) with keys
 

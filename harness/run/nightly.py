@@ -210,7 +210,7 @@ class NightlySummary:
 
 def plan(matrix: Matrix, store: ResultStore, retry_failed: bool = False) -> list[TaskState]:
     """One :class:`TaskState` per distinct task of ``matrix``, with the records already stored."""
-    from harness.spec import load_spec
+    from harness.run.inputs import load_spec
 
     spec = load_spec(matrix.spec_path)
     states: dict[str, TaskState] = {}

@@ -273,8 +273,9 @@ def _now() -> str:
 
 def _run(task: Task) -> Result:
     """Simulate ``task``; registry backends go through :func:`harness.run.runner.run_backend`."""
+    from harness.run.inputs import load_spec
     from harness.run.runner import check_finite, git_commit, run_backend
-    from harness.spec import load_spec, spec_hash
+    from harness.spec import spec_hash
 
     spec = load_spec(task.spec_path)
     case = case_from_dict(task.case, f"task {task.label}")

@@ -37,21 +37,6 @@ def default_spec() -> TurbineSpec:
     return _default()
 
 
-def load_spec(path: str | Path | None = None, deck: str | Path | None = None) -> TurbineSpec:
-    """The default turbine, a kanewt turbine folder/TOML (``path``) or an OpenFAST deck (``deck``)."""
-    from harness.spec.validate import validate
-
-    if deck is not None:
-        from harness.deck.reader import read_deck
-
-        return validate(read_deck(deck).spec, str(deck))
-    if path is not None:
-        from harness.spec.files import read_spec
-
-        return validate(read_spec(path), str(path))
-    return default_spec()
-
-
 def spec_hash(spec: TurbineSpec) -> str:
     """A short, stable hash of every physical field value (16 hex digits; the name is left out)."""
     h = hashlib.sha256()
@@ -66,4 +51,4 @@ def spec_hash(spec: TurbineSpec) -> str:
     return h.hexdigest()[:16]
 
 
-__all__ = ["TurbineSpec", "default_spec", "default_spec_dir", "load_spec", "spec_hash"]
+__all__ = ["TurbineSpec", "default_spec", "default_spec_dir", "spec_hash"]

@@ -1,21 +1,17 @@
-"""``kanewt derive``: measure a symbolic derivation of the turbine (or the whole cost hierarchy).
-
-Attach to the main group with ``cli.add_command(derive_command)``
-(``from backends.lagrange_symbolic.cli import derive_command``).
-"""
+"""``kanewt study derive`` (alias ``kanewt derive``): measure one symbolic derivation or the cost hierarchy."""
 
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import click
 
-from backends.lagrange_symbolic.derive import METHODS
-from backends.lagrange_symbolic.dofsets import CI_SETS, DOF_SETS
 from harness.errors import KanewtError
+from harness.studies.derivation_cost.measure import DEFAULT_BACKEND
 
 
-def _summary(r: dict) -> str:
+def _summary(r: dict[str, Any]) -> str:
     if r.get("status") == "ok":
         return (f"{r['method']:<12} {r['dof_set']:<22} {r['n_dof']:>2} DOF  derive {r['derive_s']:.3f} s  "
                 f"ops {r['ops_raw']} raw / {r['ops_cse']} after cse ({r['cse_s']:.2f} s)  "
@@ -25,11 +21,30 @@ def _summary(r: dict) -> str:
             f"{r.get('stage', '?')} (budget {r['budget_s']:g} s)")
 
 
+def _hierarchy(derivation: Any, which: str, methods: list[str], timeout: float, repeats: int, compile_c: bool,
+               json_path: str | None, png_path: str | None) -> None:
+    from harness.studies.derivation_cost.figure import figure_png
+    from harness.studies.derivation_cost.hierarchy import run_hierarchy
+    from harness.studies.derivation_cost.statement import statement
+
+    sets = list(derivation.ci_sets) if which == "ci" else list(derivation.dof_sets)
+    table = run_hierarchy(derivation, sets, methods, budget_s=timeout, repeats=repeats, compile_c=compile_c,
+                          out=json_path, log=click.echo)
+    click.echo("")
+    click.echo(statement(table, derivation.pairs))
+    if png_path:
+        with open(png_path, "wb") as fh:
+            fh.write(figure_png(table))
+        click.echo(f"wrote {png_path}")
+    if json_path:
+        click.echo(f"wrote {json_path}")
+
+
 @click.command("derive")
 @click.option("--method", "method", default="kane_se", show_default=True,
-              type=click.Choice([*METHODS, "all"]), help="Derivation method (all: the four in turn).")
+              help="Derivation method of the backend (lagrange, lagrange_se, kane, kane_se), or all.")
 @click.option("--dofs", "dofs", default="tower", show_default=True,
-              help=f"Named DOF set ({', '.join(DOF_SETS)}) or a comma-separated DOF list.")
+              help="Named DOF set of the hierarchy (e.g. tfa1, tower, full16) or a comma-separated DOF list.")
 @click.option("--timeout", "timeout", type=float, default=1800.0, show_default=True,
               help="Wall budget per derivation process (s).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
@@ -41,38 +56,33 @@ def _summary(r: dict) -> str:
               help="Measure every DOF set of the hierarchy (ci: up to tower_yaw_drivetrain) instead of --dofs.")
 @click.option("--png", "png_path", type=click.Path(dir_okay=False), default=None,
               help="With --hierarchy: write the cost figure.")
+@click.option("--backend", "backend", default=DEFAULT_BACKEND, show_default=True,
+              help="The backend whose symbolic derivations are measured.")
 def derive_command(method: str, dofs: str, timeout: float, json_path: str | None, repeats: int, compile_c: bool,
-                   hierarchy: str | None, png_path: str | None) -> None:
+                   hierarchy: str | None, png_path: str | None, backend: str) -> None:
     """Derive the turbine's equations of motion symbolically (Euler-Lagrange or Kane) and measure the cost:
     wall time, peak memory, operation counts raw and after cse, code generation, compile and rhs time.
     Each derivation runs in a fresh process with the --timeout budget."""
-    from backends.lagrange_symbolic import cost
-    from backends.lagrange_symbolic.measure import run_one
+    from harness.studies.derivation_cost.hierarchy import aggregate
+    from harness.studies.derivation_cost.measure import run_one, symbolic_derivation
 
     if repeats < 1:
         raise KanewtError(f"--repeats must be at least 1, found {repeats}")
     if timeout <= 0:
         raise KanewtError(f"--timeout must be positive, found {timeout}")
-    methods = list(METHODS) if method == "all" else [method]
-    if hierarchy is not None:
-        sets = list(CI_SETS) if hierarchy == "ci" else list(DOF_SETS)
-        table = cost.run_hierarchy(sets, methods, budget_s=timeout, repeats=repeats, compile_c=compile_c,
-                                   out=json_path, log=click.echo)
-        click.echo("")
-        click.echo(cost.statement(table))
-        if png_path:
-            with open(png_path, "wb") as fh:
-                fh.write(cost.figure_png(table))
-            click.echo(f"wrote {png_path}")
-        if json_path:
-            click.echo(f"wrote {json_path}")
-        return
-    if png_path:
+    if png_path and hierarchy is None:
         raise KanewtError("--png needs --hierarchy")
+    derivation = symbolic_derivation(backend)
+    if method != "all" and method not in derivation.methods:
+        raise KanewtError(f"--method {method!r}: not one of {', '.join([*derivation.methods, 'all'])}")
+    methods = list(derivation.methods) if method == "all" else [method]
+    if hierarchy is not None:
+        _hierarchy(derivation, hierarchy, methods, timeout, repeats, compile_c, json_path, png_path)
+        return
     records = []
     for m in methods:
-        runs = [run_one(m, dofs, budget_s=timeout, compile_c=compile_c) for _ in range(repeats)]
-        rec = cost.aggregate(runs)
+        runs = [run_one(derivation, m, dofs, budget_s=timeout, compile_c=compile_c) for _ in range(repeats)]
+        rec = aggregate(runs)
         records.append(rec)
         click.echo(_summary(rec))
         if rec.get("status") == "error":

@@ -1,53 +1,48 @@
-"""Stored numbers of the reduced model and of the loss-of-dynamics study (``reference/reduced/``), for gates.
+"""Stored numbers of the loss-of-dynamics study (``reference/reduced/``), for the gates.
 
 * ``short_run.json``: a 20 s ``rated_steady`` run of the reduced model (:func:`short_run_numbers`): modal
-  coordinates and aerodynamic channels sampled at 5, 10, 15 and 20 s and means over 10..20 s. Cheap (about
-  10 s); recomputed by the default test run.
-* ``study.json``: the study's numbers (:func:`study_numbers` of ``reports/loss_of_dynamics.json``) as a flat
-  ``{"path.to.number": value}`` dict; re-checked by the nightly run, which repeats the whole study.
+  coordinates and aerodynamic channels sampled at 5, 10, 15 and 20 s and means over 10..20 s. Recomputed
+  by the default test run.
+* ``short_study.json``: the short study's numbers (:func:`study_numbers` of the ``SHORT`` variant: full,
+  reduced and kicked reduced model over 30 s); recomputed by the default test run (about 40 s of CPU).
+* ``study.json``: the full study's numbers (:func:`study_numbers` of ``reports/loss_of_dynamics.json``);
+  re-checked by the nightly run, which repeats the whole study.
 
-``python -m backends.reduced.golden --write [--report reports/loss_of_dynamics.json]`` refreshes both.
+Each is a flat ``{"path.to.number": value}`` dict. ``kanewt study loss --write-golden`` refreshes
+``study.json``; ``kanewt study loss --short --write-golden`` refreshes ``short_study.json`` and
+``short_run.json``.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from harness.run.registry import SimOptions
+from harness.atomicio import atomic_write
+from harness.paths import REFERENCE_DIR
 from harness.spec import default_spec
 from harness.spec.cases import get_case
 
-GOLDEN_DIR = Path(__file__).resolve().parents[2] / "reference" / "reduced"
+GOLDEN_DIR = REFERENCE_DIR / "reduced"
 SHORT_TMAX = 20.0
 SHORT_TIMES = (5.0, 10.0, 15.0, 20.0)
-SHORT_CHANNELS = (
-    "Q_TFA1",
-    "Q_B1F1",
-    "Q_B2F1",
-    "QD_TFA1",
-    "QD_B1F1",
-    "OoPDefl1",
-    "TTDspFA",
-    "RtAeroCp",
-    "RtAeroCt",
-    "RtAeroMxh",
-    "B1N5Alpha",
-    "B1N9Fx",
-)
+SHORT_CHANNELS = ("Q_TFA1", "Q_B1F1", "Q_B2F1", "QD_TFA1", "QD_B1F1", "OoPDefl1", "TTDspFA", "RtAeroCp",
+                  "RtAeroCt", "RtAeroMxh", "B1N5Alpha", "B1N9Fx")
+#: golden file of each study variant
+STUDY_FILES = {"full": "study.json", "short": "short_study.json"}
+#: report entries that are not results of the physics (timings, provenance)
+_VOLATILE = ("wall_time_s", "created", "kanewt_version")
 
 
 def short_run_numbers() -> dict[str, float]:
     """The reduced model on ``rated_steady`` for 20 s: ``<channel>@<t>`` samples and ``<channel>:mean``
-    over 10..20 s."""
-    from backends.reduced.simulate import run_case
+    over 10..20 s, and ``TTDspSS:maxabs`` (m)."""
+    from harness.run.runner import run_backend
 
-    res = run_case(default_spec(), get_case("rated_steady").with_sim(tmax=SHORT_TMAX), SimOptions())
+    res = run_backend("reduced", default_spec(), get_case("rated_steady").with_sim(tmax=SHORT_TMAX))
     out: dict[str, float] = {}
     t = res.time
     for ch in SHORT_CHANNELS:
@@ -71,10 +66,6 @@ def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
     elif obj is None or isinstance(obj, bool | int | float):
         out[prefix[:-1]] = obj
     return out
-
-
-#: report entries that are not results of the physics (timings, provenance)
-_VOLATILE = ("wall_time_s", "created", "kanewt_version")
 
 
 def study_numbers(report: dict[str, Any]) -> dict[str, Any]:
@@ -105,26 +96,14 @@ def compare(found: dict[str, Any], stored: dict[str, Any], rtol: float, atol: fl
 
 
 def load(name: str) -> dict[str, Any]:
+    """A stored golden file of ``reference/reduced/`` by name."""
     return json.loads((GOLDEN_DIR / name).read_text())
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description="Refresh the stored numbers in reference/reduced/")
-    ap.add_argument("--write", action="store_true", help="write short_run.json and study.json")
-    ap.add_argument(
-        "--report", type=Path, default=GOLDEN_DIR.parents[1] / "reports" / "loss_of_dynamics.json"
-    )
-    args = ap.parse_args(argv)
-    short = short_run_numbers()
-    study = study_numbers(json.loads(args.report.read_text())) if args.report.is_file() else None
-    if args.write:
-        GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
-        (GOLDEN_DIR / "short_run.json").write_text(json.dumps(short, indent=1, sort_keys=True) + "\n")
-        if study is not None:
-            (GOLDEN_DIR / "study.json").write_text(json.dumps(study, indent=1, sort_keys=True) + "\n")
-    print(json.dumps({"short_run": len(short), "study": None if study is None else len(study)}))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+def write(name: str, numbers: dict[str, Any]) -> str:
+    """Store ``numbers`` as ``reference/reduced/<name>`` (sorted keys); returns the path."""
+    GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
+    path = GOLDEN_DIR / name
+    with atomic_write(path) as fh:
+        fh.write(json.dumps(numbers, indent=1, sort_keys=True) + "\n")
+    return str(path)
