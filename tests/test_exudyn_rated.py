@@ -17,12 +17,7 @@ from harness.spec import default_spec
 from harness.spec.cases import get_case
 from harness.verify.metrics import nrmse
 
-pytest.importorskip("exudyn")
-try:
-    import harness.physics.aero.from_spec  # noqa: F401
-    import harness.physics.controller.simple_vs  # noqa: F401
-except ImportError as exc:  # the shared aerodynamics / controller are other people's modules
-    pytest.skip(f"shared aerodynamics or controller not available: {exc}", allow_module_level=True)
+pytest.importorskip("exudyn")  # an external program: may be absent; kanewt's own modules must import
 
 PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 

@@ -5,19 +5,21 @@ The default run simulates each pair over the case's ``ci_tmax`` (20 s for the fr
 the whole 10 s of rigid_rated_aero); checks whose window does not fit that record (20..100 s) are
 evaluated by the ``nightly`` variants, which simulate the full case. A pair is skipped, with the reason,
 when the tolerance file declares nothing for the backend on that case, or when the backend cannot run the
-case yet (``NotImplementedError``, or a kanewt module it needs does not exist yet). Run all of them with
-``pytest -m gate``.
+case yet (``NotImplementedError``). A backend package that fails to load because of kanewt's own code
+fails :func:`test_every_backend_package_loads` (a missing external program may still leave it out). Run
+all of them with ``pytest -m gate``.
 """
 
 from __future__ import annotations
 
 import functools
+import importlib
 
 import pytest
 
 from harness.results import Result
 from harness.results.reference import load_reference
-from harness.run.registry import available_backends
+from harness.run.registry import BACKEND_PACKAGES, available_backends
 from harness.run.runner import run_backend
 from harness.run.store import classify_exception
 from harness.spec import default_spec
@@ -36,11 +38,24 @@ def _run(backend: str, case_name: str, tmax: float) -> Result | str:
     case = get_case(case_name).with_sim(tmax=tmax)
     try:
         return run_backend(backend, default_spec(), case)
-    except Exception as exc:  # noqa: BLE001 - only "not implemented yet" becomes a skip
+    except Exception as exc:  # noqa: BLE001 - only NotImplementedError becomes a skip
         status, message = classify_exception(exc)
         if status == "unsupported":
             return f"{backend} cannot run {case_name} yet: {message}"
         raise
+
+
+@pytest.mark.parametrize("package", BACKEND_PACKAGES)
+def test_every_backend_package_loads(package: str) -> None:
+    """Each backend package imports and registers its backends; only a missing external module (not
+    ``harness`` or ``backends``) may keep it out, as a skip."""
+    try:
+        module = importlib.import_module(package)
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").split(".")[0] in ("harness", "backends"):
+            raise
+        pytest.skip(f"{package} needs {exc.name}, which is not installed")
+    assert [b.name for b in module.backends()]
 
 
 @functools.cache

@@ -18,6 +18,7 @@ import functools
 import numpy as np
 import pytest
 
+from backends.kane_native import model as kn
 from backends.lagrange_symbolic.compare import random_states, relative_errors
 from backends.lagrange_symbolic.dofsets import DOF_NAMES, DOF_SETS
 from backends.lagrange_symbolic.numeric import SymbolicModel
@@ -26,10 +27,6 @@ from harness.physics.structure import turbine_parameters
 from harness.spec import default_spec
 from harness.spec.cases import get_case
 from harness.verify.metrics import nrmse
-
-kn = pytest.importorskip("backends.kane_native.model", reason="backends.kane_native is not importable yet")
-if not hasattr(kn, "KaneModel"):
-    pytest.skip("backends.kane_native.model has no KaneModel yet", allow_module_level=True)
 
 
 @functools.lru_cache(maxsize=1)

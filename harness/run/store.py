@@ -12,7 +12,7 @@ determine the simulation (the backend's package and the harness modules it build
 never reuses a stale result. Both files are written atomically (:func:`harness.atomicio.atomic_write`):
 a killed task leaves either nothing or a complete result. The status is ``ok``, ``failed`` (exception or
 non-finite values; message and traceback kept) or ``unsupported`` (the backend cannot run this case yet:
-``NotImplementedError``, or a kanewt module it needs does not exist yet).
+``NotImplementedError``).
 """
 
 from __future__ import annotations
@@ -144,15 +144,10 @@ def code_fingerprint(backend: Backend) -> str:
 
 
 def classify_exception(exc: BaseException) -> tuple[str, str]:
-    """``("unsupported", why)`` for a feature that does not exist yet, else ``("failed", message)``.
-
-    Unsupported: ``NotImplementedError``, or ``ModuleNotFoundError`` for a ``harness.*``/``backends.*``
-    module (a part of kanewt not written yet, e.g. the aerodynamics before they exist).
-    """
+    """``("unsupported", why)`` for a feature the backend does not implement (``NotImplementedError``),
+    else ``("failed", message)``; a missing or broken kanewt module is a failure, never "unsupported"."""
     if isinstance(exc, NotImplementedError):
         return "unsupported", f"not implemented: {exc}" if str(exc) else "not implemented"
-    if isinstance(exc, ModuleNotFoundError) and (exc.name or "").split(".")[0] in ("harness", "backends"):
-        return "unsupported", f"needs module {exc.name}, which does not exist yet"
     return "failed", f"{type(exc).__name__}: {exc}"
 
 
