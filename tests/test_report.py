@@ -121,7 +121,7 @@ def test_case_report_is_self_contained_and_well_formed(ref: Result, tmp_path: Pa
 
 
 def test_side_sections_render_when_their_files_exist(ref: Result, tmp_path: Path) -> None:
-    # the layout of backends/lagrange_symbolic/cost.py: {"meta", "runs", ...}, derive_s, skipped rows short
+    # the layout of harness.studies.derivation_cost: {"meta", "runs", ...}, derive_s, skipped rows short
     cost = {"meta": {"budget_s": 1800}, "runs": [
         {"method": "lagrange", "dof_set": "tower_flap", "dofs": ["TFA1", "B1F1"], "n_dof": 2, "derive_s": 0.8,
          "ops_raw": 5000, "ops_cse": 900, "status": "ok"},
@@ -165,7 +165,7 @@ def test_malformed_derivation_cost_names_the_run(tmp_path: Path) -> None:
 
 
 def test_loss_of_dynamics_study_is_rendered(ref: Result, tmp_path: Path) -> None:
-    # the schema of backends/reduced/loss.py (abridged to the keys the report shows)
+    # the schema of harness.studies.loss_of_dynamics (abridged to the keys the report shows)
     ss = {"mean_m": -0.012, "std_m": 0.004, "excited": True, "dominant_freq_hz": 0.31,
           "damping": {"zeta_fit": 0.011, "zeta_logdec": 0.012}, "note": ""}
     study = {"schema": "kanewt-loss-of-dynamics-1", "case": CASE, "window_s": [20, 100],

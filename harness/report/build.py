@@ -282,7 +282,7 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
             for b, c in comps.items()]
 
     cost_path = out_root / "derivation_cost.json"
-    if not cost_path.is_file():  # the measured table stored with the project (backends/lagrange_symbolic/cost.py)
+    if not cost_path.is_file():  # the measured table stored with the project (harness.studies.derivation_cost)
         cost_path = REFERENCE_DIR / "derivation" / "derivation_cost.json"
     lod_path = out_root / "loss_of_dynamics.json"
     overall = "fail" if counts["fail"] or d_counts["fail"] or errors else ("pass" if comps else "skip")

@@ -3,13 +3,13 @@
 Each loader returns ``None`` when its file does not exist (the section then says "not yet measured" /
 "not yet produced") and raises :class:`ReportInputError` naming the file and entry when it is malformed.
 
-* ``<reports>/derivation_cost.json`` (written by ``backends/lagrange_symbolic/cost.py``): a list of run
+* ``<reports>/derivation_cost.json`` (written by :mod:`harness.studies.derivation_cost`): a list of run
   records, or ``{"runs": [...]}``, each with ``method`` (str), ``dofs`` (list of DOF names or a label),
   ``n_dof`` (int), ``derive_time_s`` (or ``derive_s``), ``ops_raw``, ``ops_cse`` (numbers, ``null`` or
   absent if not reached) and ``status`` (``"ok"``, ``"timeout"``, ``"skipped"``, ...).
 * ``<reports>/bench/bench-*.json``: the newest ``kanewt bench`` run (:mod:`harness.run.bench`).
 * ``<reports>/loss_of_dynamics.json``: the reduced-vs-full-vs-OpenFAST study of
-  ``backends/reduced/loss.py`` (``"schema": "kanewt-loss-of-dynamics-1"``: models, NRMSE table, the
+  :mod:`harness.studies.loss_of_dynamics` (``"schema": "kanewt-loss-of-dynamics-1"``: models, NRMSE table, the
   paper's claim, ablations, findings), or generic rows ``{"cases": {CASE: {"note": str, "rows": [ROW]}}}``
   / a list of rows with a ``case`` key, a row being a flat object shown as one table line.
 """
@@ -60,7 +60,7 @@ def _read_json(path: Path) -> Any:
 def load_derivation_cost(path: Path) -> list[dict[str, Any]] | None:
     """The derivation-cost records in ``path`` (``None`` if the file does not exist).
 
-    Accepts a list of records or ``{"runs": [...], ...}`` (``backends/lagrange_symbolic/cost.py``). Required
+    Accepts a list of records or ``{"runs": [...], ...}`` (:mod:`harness.studies.derivation_cost`). Required
     per record: ``method``, ``n_dof`` (int) and ``status``; ``dofs``, ``derive_time_s`` (alias
     ``derive_s``), ``ops_raw`` and ``ops_cse`` are numbers or ``null``/absent where the run did not get
     that far (timeout, skipped).
@@ -186,7 +186,7 @@ LOSS_SCHEMA = "kanewt-loss-of-dynamics-1"
 def load_loss_of_dynamics(path: Path, case: str) -> dict[str, Any] | None:
     """The loss-of-dynamics document in ``path`` if it is about ``case`` (``None`` without a file).
 
-    Two layouts are accepted: the study of ``backends/reduced/loss.py`` (``"schema":
+    Two layouts are accepted: the study of :mod:`harness.studies.loss_of_dynamics` (``"schema":
     "kanewt-loss-of-dynamics-1"``, one case, with ``models``, ``nrmse``, ``claim``, ``ablations``,
     ``mechanism``), or generic rows ``{"cases": {CASE: {"note", "rows": [flat objects]}}}`` / a list of
     flat rows with a ``case`` key. Returns ``{"kind": "study", "doc": ...}`` or
