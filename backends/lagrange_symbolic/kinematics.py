@@ -181,17 +181,21 @@ class _Builder:
     au: Counter = field(default_factory=Counter)
 
     def q(self, d: str) -> Expr:
+        """The coordinate of DOF ``d`` (zero when ``d`` has none)."""
         return self.coords[d][0] if d in self.coords else self.lib.zero
 
     def qd(self, d: str) -> Expr:
+        """The rate of DOF ``d`` (zero when ``d`` has none)."""
         return self.coords[d][1] if d in self.coords else self.lib.zero
 
     @property
     def fa(self) -> list[int]:
+        """The tower fore-aft modes with a coordinate (1, 2)."""
         return [i for i in (1, 2) if f"TFA{i}" in self.coords]
 
     @property
     def ss(self) -> list[int]:
+        """The tower side-to-side modes with a coordinate (1, 2)."""
         return [i for i in (1, 2) if f"TSS{i}" in self.coords]
 
 

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from harness.errors import KanewtError
 from harness.studies.derivation_cost.measure import DEFAULT_BACKEND
+
+if TYPE_CHECKING:
+    from harness.run.capabilities import Derivation
 
 
 def _summary(r: dict[str, Any]) -> str:
@@ -21,8 +24,9 @@ def _summary(r: dict[str, Any]) -> str:
             f"{r.get('stage', '?')} (budget {r['budget_s']:g} s)")
 
 
-def _hierarchy(derivation: Any, which: str, methods: list[str], timeout: float, repeats: int, compile_c: bool,
+def _hierarchy(derivation: Derivation, which: str, methods: list[str], timeout: float, repeats: int, compile_c: bool,
                json_path: str | None, png_path: str | None) -> None:
+    """Measure the hierarchy (``which``: ci or all), print the statement, write the figure and table."""
     from harness.studies.derivation_cost.figure import figure_png
     from harness.studies.derivation_cost.hierarchy import run_hierarchy
     from harness.studies.derivation_cost.statement import statement

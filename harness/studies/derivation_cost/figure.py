@@ -9,6 +9,7 @@ from __future__ import annotations
 import io
 import math
 from collections.abc import Sequence
+from typing import Any
 
 from harness.studies.derivation_cost.analysis import Table, measured, slopes
 
@@ -26,7 +27,8 @@ STYLE = {"lagrange": ("tab:red", "s", "-"), "kane": ("tab:blue", "o", "-"),
 _CENSORED_AT_BUDGET = ("derive_s", "derive_cpu_s", "symbolic_s", "wall_s")
 
 
-def _panel(ax, table: Table, field: str, label: str, field_slopes: dict[str, float | None]) -> None:
+def _panel(ax: Any, table: Table, field: str, label: str, field_slopes: dict[str, float | None]) -> None:
+    """One log-log panel (a matplotlib Axes ``ax``) of ``field`` against the number of DOFs."""
     from matplotlib.ticker import NullLocator
 
     for m in table["meta"]["methods"]:

@@ -12,7 +12,7 @@ import click
               help="Output folder (default: reports/): <out>/loss_of_dynamics.json and the run files.")
 @click.option("--reuse", is_flag=True, help="Re-analyse the stored run files instead of re-running them.")
 @click.option("--short", is_flag=True,
-              help="The short study (full, reduced and kicked reduced model, 30 s; about 40 s of CPU) that the "
+              help="The short study (full, reduced and kicked reduced model, 50 s; about 45 s of CPU) that the "
                    "default test run repeats.")
 @click.option("--write-golden", "write_golden", is_flag=True,
               help="Also store the study's numbers in reference/reduced/ (study.json; with --short "

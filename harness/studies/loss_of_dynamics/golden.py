@@ -4,7 +4,7 @@
   coordinates and aerodynamic channels sampled at 5, 10, 15 and 20 s and means over 10..20 s. Recomputed
   by the default test run.
 * ``short_study.json``: the short study's numbers (:func:`study_numbers` of the ``SHORT`` variant: full,
-  reduced and kicked reduced model over 30 s); recomputed by the default test run (about 40 s of CPU).
+  reduced and kicked reduced model over 50 s); recomputed by the default test run (about 45 s of CPU).
 * ``study.json``: the full study's numbers (:func:`study_numbers` of ``reports/loss_of_dynamics.json``);
   re-checked by the nightly run, which repeats the whole study.
 

@@ -98,7 +98,7 @@ def claim(reduced: dict[str, Any], reduced_damping: dict[str, Any] | None, full:
 def delta(m: dict[str, Any], ref: dict[str, Any]) -> dict[str, float | None]:
     """Relative changes of the mean, dominant frequency and damping ratio of ``m`` against ``ref`` (both
     :func:`ss_metrics`); None where either is undefined."""
-    def rel(a, b):
+    def rel(a: float | None, b: float | None) -> float | None:
         return None if a is None or b is None or b == 0 else (a - b) / abs(b)
 
     za = m["damping"]["zeta_fit"] if m["damping"] else None

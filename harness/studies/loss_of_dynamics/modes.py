@@ -13,11 +13,13 @@ from typing import Any
 import numpy as np
 
 from harness.errors import KanewtError
+from harness.run.capabilities import LinearModel
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
 
-def _linear_model(backend: str, spec: TurbineSpec, case: Case, rotor_rpm: float, servo: bool):
+def _linear_model(backend: str, spec: TurbineSpec, case: Case, rotor_rpm: float, servo: bool) -> LinearModel:
+    """``backend``'s linear model through the registry (:class:`harness.run.capabilities.LinearModel`)."""
     from harness.run.registry import get_backend
 
     fn = get_backend(backend).linear_model

@@ -3,7 +3,8 @@
 The full study (:data:`FULL`) runs case ``rated_steady`` for 100 s: the full model, the reduced literature
 model, the reduced model kicked sideways, the reduced model with the tower-top rotation restored, and
 the ablations of the full model, one assumption of the reduced model at a time. The short study
-(:data:`SHORT`, the default test run's gate) runs the first three for 30 s.
+(:data:`SHORT`, the default test run's gate) runs the first three for 50 s (metrics over 10..50 s: the
+side-to-side damping fit drops three periods of 0.2 Hz at each end of its window).
 """
 
 from __future__ import annotations

@@ -95,12 +95,14 @@ def load_runs(out_dir: Path, config: StudyConfig = FULL) -> dict[str, Result]:
 
 
 def _entry(run: Run, res: Result, config: StudyConfig) -> dict[str, Any]:
+    """The report entry of one run: what it is, its file, its wall time and its side-to-side metrics."""
     return {"label": run.label, "backend": run.backend, "change": run.change,
             "out_file": f"{config.name}/{run.key}.out.gz", "wall_time_s": res.metadata.get("wall_time_s"),
             "ttdspss": ss_metrics(res, config.window)}
 
 
 def _nrmse_and_errors(results: dict[str, Result], ref: Result) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The report's ``nrmse`` and ``errors`` tables (``ref``: OpenFAST on the paper channels)."""
     nr = {"reduced_vs_full": channel_nrmse(results["reduced"], results["full"]),
           "reduced_vs_openfast": channel_nrmse(results["reduced"], ref),
           "full_vs_openfast": channel_nrmse(results["full"], ref)}
