@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from backends.kane_native.linearize import modes
-from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
+from backends.kane_native.model import KaneModel
 from backends.kane_native.run import modes_for_case
 from backends.kane_native.simulate import build, simulate, simulate_adaptive
 from harness.errors import SimulationError
@@ -20,9 +20,11 @@ from harness.results.reference import load_reference
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
-from harness.verify.metrics import dominant_frequency, nrmse
+from harness.spec.dofs import DOF_NAMES, NDOF
+from harness.verify.channels import PAPER_CHANNELS
+from harness.verify.metrics import nrmse
+from harness.verify.spectra import dominant_frequency
 
-PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 CI_SECONDS = 20.0
 
 
@@ -46,7 +48,7 @@ def _check_decay(res, ref, tmax: float) -> None:
     n = res.time.size
     assert np.allclose(res.time, ref.time[:n])
     failures = []
-    for ch in PAPER + tuple(_q_channels(ref)):
+    for ch in PAPER_CHANNELS + tuple(_q_channels(ref)):
         tol = 0.05 if ch == "NacYaw" else 0.02
         value = nrmse(res[ch], ref[ch][:n], float(np.ptp(ref[ch])))
         if not value <= tol:
@@ -127,8 +129,8 @@ def test_modes_match_openfast_spectral_peaks() -> None:
     ("TSS1", ("tower", "TwrSSDmp", 0), ("tower", "freq_ss", 0)),
     ("TSS2", ("tower", "TwrSSDmp", 1), ("tower", "freq_ss", 1)),
     ("B1F1", ("blade", "BldFlDmp", 0), ("blade", "freq", 0)),
-    ("B1F2", ("blade", "BldFlDmp", 1), ("blade", "freq", 1)),
-    ("B1E1", ("blade", "BldEdDmp", 0), ("blade", "freq", 2)),
+    ("B1F2", ("blade", "BldFlDmp", 1), ("blade", "freq", 2)),
+    ("B1E1", ("blade", "BldEdDmp", 0), ("blade", "freq", 1)),
 ])
 def test_isolated_mode_damping_reproduces_spec(dof: str, ratio, freq) -> None:
     """ElastoDyn defines C = 2 zeta K / w_1 with w_1 the uncoupled frequency without tip/top mass, so an
@@ -156,7 +158,7 @@ def _check_convergence(tmax: float) -> None:
     case = get_case("free_decay_spinning").with_sim(tmax=tmax)
     coarse = simulate(spec, case)
     fine = simulate(spec, case.with_sim(dt=0.0025))
-    for ch in PAPER:
+    for ch in PAPER_CHANNELS:
         rng = float(np.ptp(fine[ch]))
         assert nrmse(coarse[ch], fine[ch], rng) < 1e-3, ch
 

@@ -3,13 +3,14 @@
 The nodal floating frame of reference formulation with modal reduction (Zwoelfer and Gerstmayr, Acta
 Mechanica 2021; Exudyn ``ObjectFFRFreducedOrder``) needs a set of mesh nodes in the body frame, a nodal mass
 matrix and a mode basis ``Psi`` (3 displacement components per node and mode). This module supplies
-ElastoDyn's discretization (``design/elastodyn.md`` sections 3-4, ``harness.physics.structure``):
+ElastoDyn's discretization (ElastoDyn.f90 ``SetBladeParameters``, ``SetTowerParameters``, ``Coeff``, as
+:mod:`harness.physics.structure` repeats it):
 
 * nodes at the element centres, each carrying ElastoDyn's element mass ``BElmntMass``/``TElmntMass`` as a
   point mass (no rotary inertia, as in ElastoDyn);
-* blade modes F1, F2, E1 (in this order) in the pitched blade frame b = (j1, j2, j3) with the span along
-  z: the *twisted* shapes, displacement ``(phi_m(r), psi_m(r), 0)`` (ElastoDyn ``TwistedSF``), so flap also
-  moves along y_b and edge along x_b;
+* blade modes F1, E1, F2 (in this order, :data:`harness.spec.dofs.BLADE_MODES`) in the pitched blade frame
+  b = (j1, j2, j3) with the span along z: the *twisted* shapes, displacement ``(phi_m(r), psi_m(r), 0)``
+  (ElastoDyn ``TwistedSF``), so flap also moves along y_b and edge along x_b;
 * tower modes FA1, FA2 (displacement ``phi_FA,i(h) x``) and SS1, SS2 (displacement ``-phi_SS,i(h) y``,
   since ElastoDyn's q_TSS moves the tower top along a3 = -y); modal coordinates are ElastoDyn's q;
 * the tower top is four massless interface nodes at ``(+-a, 0, H)``, ``(0, +-a, H)`` whose mode values are
@@ -30,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.physics.structure import BladeParameters, TowerParameters
+from harness.spec.dofs import BLADE_MODES, TOWER_DOFS
 
 #: Half-width (m) of the tower-top interface-node cross (any non-zero value gives the same rigid frame).
 TOWER_TOP_ARM = 1.0
@@ -67,9 +69,6 @@ class ModalBodyData:
         m3 = np.repeat(self.node_mass, 3)
         return self.modes.T @ (m3[:, None] * self.modes)
 
-
-BLADE_MODES = ("F1", "F2", "E1")
-TOWER_MODES = ("FA1", "FA2", "SS1", "SS2")
 
 
 def blade_body(bp: BladeParameters) -> ModalBodyData:
@@ -124,4 +123,4 @@ def tower_body(tp: TowerParameters, k_geometric: np.ndarray | None = None) -> Mo
     damp[2:, 2:] = tp.c_ss
     mass = np.concatenate([tp.elem_mass, np.zeros(4)])
     return ModalBodyData(nodes=nodes, node_mass=mass, modes=modes, stiffness=stiff, damping=damp,
-                         mode_names=TOWER_MODES, interface_nodes=tuple(range(n, n + 4)))
+                         mode_names=TOWER_DOFS, interface_nodes=tuple(range(n, n + 4)))

@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from backends.kane_native.model import DOF_NAMES, NDOF, KaneModel
+from backends.kane_native.model import KaneModel
 from harness.physics.modal.modes import Mode, modes_from_eigen
+from harness.spec.dofs import DOF_NAMES, NDOF
 
 if TYPE_CHECKING:
     from backends.kane_native.simulate import LoadFn

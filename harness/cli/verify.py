@@ -105,7 +105,8 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: s
     from harness.results.reference import load_reference
     from harness.run.inputs import resolve_inputs
     from harness.verify.compare import compare as run_compare
-    from harness.verify.compare import comparison_document, drift_outcomes, format_table, write_golden
+    from harness.verify.compare import comparison_document, format_table
+    from harness.verify.golden import drift_outcomes, write_golden
     from harness.verify.tolerances import load_tolerances
 
     if store_golden and (deck or spec_path):

@@ -22,14 +22,13 @@ from typing import Any
 import numpy as np
 
 from harness.deck.lines import DeckFile, to_float, to_float_or_default, to_int, tokens, unquote
-from harness.errors import DeckError
+from harness.errors import DeckError, MissingDeckFile
 from harness.spec import model as m
+from harness.spec.dofs import DOF_FLAGS
 
 ED_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "PitchDOF", "TeetDOF", "DrTrDOF", "GenDOF", "YawDOF",
                 "TwFADOF1", "TwFADOF2", "TwSSDOF1", "TwSSDOF2", "PtfmSgDOF", "PtfmSwDOF", "PtfmHvDOF",
                 "PtfmRDOF", "PtfmPDOF", "PtfmYDOF")
-KANEWT_DOF_FLAGS = ("FlapDOF1", "FlapDOF2", "EdgeDOF", "DrTrDOF", "GenDOF", "YawDOF", "TwFADOF1", "TwFADOF2",
-                    "TwSSDOF1", "TwSSDOF2")
 
 
 @dataclass
@@ -65,14 +64,49 @@ def _resolve(base: DeckFile, name: str, what: str, var: str, line: int | None = 
     if not path.is_absolute():
         path = base.path.parent / path
     if not path.is_file():
-        raise DeckError(base.name, base.line(var) if line is None else line,
-                        f"{what} named by '{var}' to exist", f"no file {path}")
+        raise MissingDeckFile(base.name, base.line(var) if line is None else line,
+                              f"{what} named by '{var}' to exist", f"no file {path}")
     return path
 
 
 def read_deck(fst_path: str | Path) -> Deck:
     """Read an OpenFAST ``.fst`` and every file it names that kanewt needs."""
     fst = DeckFile(Path(fst_path), what="OpenFAST .fst file")
+    f = _read_fst(fst)
+    comp = f["comp"]
+    ed = _read_elastodyn(_resolve(fst, f["EDFile"], "the ElastoDyn file", "EDFile"))
+    blade = _read_blade(ed["BldFile"], ed["BldNodes"])
+    tower = _read_tower(ed["TwrFile"], ed)
+
+    wind = {"speed": 0.0, "shear_exp": 0.0, "direction_deg": 0.0}
+    if comp["CompInflow"] == 1:
+        wind = _read_inflow(_resolve(fst, f["InflowFile"], "the InflowWind file", "InflowFile"))
+    # The turbine's aerodynamic description is part of the spec even when this run has aero off,
+    # so the AeroDyn file must exist whatever CompAero says.
+    ad_path = _resolve(fst, f["AeroFile"], "the AeroDyn file", "AeroFile")
+    aero = _read_aerodyn(ad_path)
+    servo = _read_servodyn(_resolve(fst, f["ServoFile"], "the ServoDyn file", "ServoFile"))
+    _check_held_pitch(servo, ed, comp["CompServo"])
+    vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
+    if comp["CompServo"] != 1:
+        # OpenFAST without ServoDyn: no yaw spring and no generator torque.
+        servo["YawSpr"] = 0.0
+        servo["YawDamp"] = 0.0
+    spec = _turbine_spec(ed, servo, blade, tower, aero, f["Gravity"], f["AirDens"])
+    dofs = {k: ed["dofs"][k] for k in DOF_FLAGS}
+    case = DeckCase(
+        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=comp["CompAero"] == 2,
+        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=f["DT_Out"],
+        gravity=f["Gravity"],
+        sources={"fst": str(fst.path), "elastodyn": f["EDFile"], "aerodyn": f["AeroFile"],
+                 "servodyn": f["ServoFile"], "inflowwind": f["InflowFile"]},
+    )
+    return Deck(spec=spec, case=case, fst=fst.path)
+
+
+def _read_fst(fst: DeckFile) -> dict[str, Any]:
+    """The glue-code file: time step and length, module switches (land-based ElastoDyn turbines only),
+    environment, module file names and the output step."""
     f: dict[str, Any] = {}
     fst.skip("Echo", "AbortLevel")
     f["TMax"] = fst.real("TMax")
@@ -87,40 +121,27 @@ def read_deck(fst_path: str | Path) -> Deck:
     for n in ("CompSeaSt", "CompHydro", "CompSub", "CompMooring", "CompIce", "CompSoil", "MHK"):
         if comp[n] != 0:
             raise fst.error(fst.line(n), f"{n} = 0 (only land-based turbines are modelled)", str(comp[n]))
-    gravity = fst.real("Gravity")
-    air_dens = fst.real("AirDens")
-    fst.skip("WtrDens", "KinVisc", "SpdSound", "Patm", "Pvap", "WtrDpth", "MSL2SWL")
-    ed_name = fst.string("EDFile")
-    fst.skip("BDBldFile(1)", "BDBldFile(2)", "BDBldFile(3)")
-    ifw_name = fst.string("InflowFile")
-    ad_name = fst.string("AeroFile")
-    srv_name = fst.string("ServoFile")
-    fst.skip("SeaStFile", "HydroFile", "SubFile", "MooringFile", "IceFile", "SoilFile", "SumPrint",
-             "SttsTime", "ChkptTime")
-    dt_out = fst.real("DT_Out")
-
-    ed = _read_elastodyn(_resolve(fst, ed_name, "the ElastoDyn file", "EDFile"))
-    blade = _read_blade(ed["BldFile"], ed["BldNodes"])
-    tower = _read_tower(ed["TwrFile"], ed)
-
-    wind = {"speed": 0.0, "shear_exp": 0.0, "direction_deg": 0.0}
-    if comp["CompInflow"] == 1:
-        wind = _read_inflow(_resolve(fst, ifw_name, "the InflowWind file", "InflowFile"))
-    aero_enabled = comp["CompAero"] == 2
     if comp["CompAero"] not in (0, 2):
         raise fst.error(fst.line("CompAero"), "CompAero = 0 or 2 (AeroDyn)", str(comp["CompAero"]))
-    # The turbine's aerodynamic description is part of the spec even when this run has aero off,
-    # so the AeroDyn file must exist whatever CompAero says.
-    ad_path = _resolve(fst, ad_name, "the AeroDyn file", "AeroFile")
-    aero_blade, airfoils, aero_opts, ad_air = _read_aerodyn(ad_path)
-    servo = _read_servodyn(_resolve(fst, srv_name, "the ServoDyn file", "ServoFile"))
-    vscontrl = servo["VSContrl"] if comp["CompServo"] == 1 else 0
-    if comp["CompServo"] != 1:
-        # OpenFAST without ServoDyn: no yaw spring and no generator torque.
-        servo["YawSpr"] = 0.0
-        servo["YawDamp"] = 0.0
+    f["comp"] = comp
+    f["Gravity"] = fst.real("Gravity")
+    f["AirDens"] = fst.real("AirDens")
+    fst.skip("WtrDens", "KinVisc", "SpdSound", "Patm", "Pvap", "WtrDpth", "MSL2SWL")
+    f["EDFile"] = fst.string("EDFile")
+    fst.skip("BDBldFile(1)", "BDBldFile(2)", "BDBldFile(3)")
+    for name in ("InflowFile", "AeroFile", "ServoFile"):
+        f[name] = fst.string(name)
+    fst.skip("SeaStFile", "HydroFile", "SubFile", "MooringFile", "IceFile", "SoilFile", "SumPrint",
+             "SttsTime", "ChkptTime")
+    f["DT_Out"] = fst.real("DT_Out")
+    return f
 
-    spec = m.TurbineSpec(
+
+def _turbine_spec(ed: dict[str, Any], servo: dict[str, Any], blade: m.Blade, tower: m.Tower,
+                  aero: tuple[Any, ...], gravity: float, air_dens: float) -> m.TurbineSpec:
+    """The turbine from the ElastoDyn, ServoDyn and AeroDyn values (AeroDyn's AirDens wins if it sets one)."""
+    aero_blade, airfoils, aero_opts, ad_air = aero
+    return m.TurbineSpec(
         name=ed["title"] or "OpenFAST deck",
         environment=m.Environment(Gravity=gravity, AirDens=air_dens if ad_air is None else ad_air),
         rotor=m.Rotor(NumBl=ed["NumBl"], TipRad=ed["TipRad"], HubRad=ed["HubRad"],
@@ -137,26 +158,13 @@ def read_deck(fst_path: str | Path) -> Deck:
         generator=m.Generator(GenEff=servo["GenEff"], TimGenOn=servo["TimGenOn"],
                               VS_RtGnSp=servo["VS_RtGnSp"], VS_RtTq=servo["VS_RtTq"],
                               VS_Rgn2K=servo["VS_Rgn2K"], VS_SlPc=servo["VS_SlPc"]),
-        blade=blade,
-        tower=tower,
-        aero_blade=aero_blade,
-        airfoils=airfoils,
-        aero=aero_opts,
+        blade=blade, tower=tower, aero_blade=aero_blade, airfoils=airfoils, aero=aero_opts,
     )
-    dofs = {k: ed["dofs"][k] for k in KANEWT_DOF_FLAGS}
-    case = DeckCase(
-        title=fst.title, dofs=dofs, initial=ed["initial"], wind=wind, aero_enabled=aero_enabled,
-        vscontrl=vscontrl, tmax=f["TMax"], dt=f["DT"] if ed["DT"] is None else ed["DT"], dt_out=dt_out,
-        gravity=gravity,
-        sources={"fst": str(fst.path), "elastodyn": ed_name, "aerodyn": ad_name, "servodyn": srv_name,
-                 "inflowwind": ifw_name},
-    )
-    return Deck(spec=spec, case=case, fst=fst.path)
 
 
 def _read_elastodyn(path: Path) -> dict[str, Any]:
     d = DeckFile(path, what="ElastoDyn file")
-    ed: dict[str, Any] = {"title": d.title}
+    ed: dict[str, Any] = {"title": d.title, "path": d.name}
     d.skip("Echo")
     method = d.integer("Method")
     if method not in (1, 2, 3):
@@ -164,7 +172,7 @@ def _read_elastodyn(path: Path) -> dict[str, Any]:
     ed["DT"] = d.real_or_default("DT")
     ed["dofs"] = {n: d.logical(n) for n in ED_DOF_FLAGS}
     for n in ED_DOF_FLAGS:
-        if n not in KANEWT_DOF_FLAGS and ed["dofs"][n]:
+        if n not in DOF_FLAGS and ed["dofs"][n]:
             raise d.error(d.line(n), f"{n} = False (not part of the 16-DOF model)", "True")
     ini: dict[str, float] = {}
     ini["OoPDefl"] = d.real("OoPDefl")
@@ -399,9 +407,12 @@ def _read_servodyn(path: Path) -> dict[str, Any]:
     s: dict[str, Any] = {}
     d.skip("Echo", "DT")
     d.require("PCMode", to_int, 0, "PCMode = 0 (no pitch control)")
-    d.skip("TPCOn", "PitNeut(1)", "PitNeut(2)", "PitNeut(3)", "PitSpr(1)", "PitSpr(2)", "PitSpr(3)",
-           "PitDamp(1)", "PitDamp(2)", "PitDamp(3)", "TPitManS(1)", "TPitManS(2)", "TPitManS(3)",
-           "PitManRat(1)", "PitManRat(2)", "PitManRat(3)", "BlPitchF(1)", "BlPitchF(2)", "BlPitchF(3)")
+    d.skip("TPCOn")
+    s["PitNeut"] = [d.real(f"PitNeut({k})") for k in (1, 2, 3)]
+    s["PitNeut_at"] = (d.name, d.line("PitNeut(1)"))
+    d.skip("PitSpr(1)", "PitSpr(2)", "PitSpr(3)", "PitDamp(1)", "PitDamp(2)", "PitDamp(3)", "TPitManS(1)",
+           "TPitManS(2)", "TPitManS(3)", "PitManRat(1)", "PitManRat(2)", "PitManRat(3)", "BlPitchF(1)",
+           "BlPitchF(2)", "BlPitchF(3)")
     s["VSContrl"] = d.integer("VSContrl")
     if s["VSContrl"] not in (0, 1):
         raise d.error(d.pos, "VSContrl = 0 or 1 (simple variable-speed control)", str(s["VSContrl"]))
@@ -424,6 +435,22 @@ def _read_servodyn(path: Path) -> dict[str, Any]:
     s["YawSpr"] = d.real("YawSpr")
     s["YawDamp"] = d.real("YawDamp")
     return s
+
+
+def _check_held_pitch(servo: dict[str, Any], ed: dict[str, Any], comp_servo: int) -> None:
+    """Refuse a deck whose ServoDyn (``CompServo = 1``) would hold another pitch than ElastoDyn's ``BlPitch``.
+
+    With ``PCMode = 0`` ServoDyn commands ``BlPitchCom = PitNeut`` at every step (ServoDyn.f90,
+    Pitch_CalcOutput: "maintain initial pitch angles"), and ElastoDyn without ``PitchDOF`` takes that command
+    as the blade pitch (ElastoDyn.f90, ED_CalcOutput ``y%BlPitch = u%BlPitchCom``); ``BlPitch`` only sets the
+    pitch at t = 0. A kanewt case holds one pitch for the whole run, so the two must agree.
+    """
+    pitneut, bl_pitch = servo["PitNeut"], ed["initial"]["BlPitch"]
+    if comp_servo == 1 and any(p != bl_pitch for p in pitneut):
+        file, line = servo["PitNeut_at"]
+        raise DeckError(file, line, f"PitNeut(1..3) = ElastoDyn's BlPitch = {bl_pitch!r} deg (with PCMode = 0 "
+                        "ServoDyn holds the pitch at PitNeut)", f"PitNeut = {pitneut} deg",
+                        f"BlPitch is read from {ed['path']}")
 
 
 __all__ = ["Deck", "DeckCase", "read_deck", "to_float_or_default"]

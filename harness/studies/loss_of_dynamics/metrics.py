@@ -18,8 +18,10 @@ import numpy as np
 from harness.errors import KanewtError
 from harness.results import Result
 from harness.spec.model import TurbineSpec
-from harness.studies.loss_of_dynamics.runs import PAPER
-from harness.verify.metrics import damping_from_decay, dominant_frequency, nrmse
+from harness.verify.channels import PAPER_CHANNELS
+from harness.verify.decay import damping_from_decay
+from harness.verify.metrics import nrmse
+from harness.verify.spectra import dominant_frequency
 
 #: Band of the side-to-side damping fit (Hz), around the tower's first side-to-side frequency.
 SS_BAND = (0.2, 0.45)
@@ -52,7 +54,7 @@ def ss_metrics(result: Result, window: tuple[float, float], band: tuple[float, f
     return out
 
 
-def channel_nrmse(result: Result, ref: Result, channels: tuple[str, ...] = PAPER) -> dict[str, float]:
+def channel_nrmse(result: Result, ref: Result, channels: tuple[str, ...] = PAPER_CHANNELS) -> dict[str, float]:
     """NRMSE of each channel over the common record, normalised by the reference's range over its whole
     record (a constant reference of range 0 gives ``inf`` unless the error is 0 too)."""
     n = min(result.time.size, ref.time.size)
@@ -70,7 +72,8 @@ def channel_nrmse(result: Result, ref: Result, channels: tuple[str, ...] = PAPER
     return out
 
 
-def channel_errors(result: Result, ref: Result, channels: tuple[str, ...] = PAPER) -> dict[str, dict[str, float]]:
+def channel_errors(result: Result, ref: Result,
+                   channels: tuple[str, ...] = PAPER_CHANNELS) -> dict[str, dict[str, float]]:
     """Absolute error statistics over the common record: ``rms_error``, ``mean_error`` (``mean(x - ref)``) and
     the reference's range ``ref_range`` (channel units), per channel."""
     n = min(result.time.size, ref.time.size)

@@ -14,11 +14,10 @@ from dataclasses import dataclass, field
 
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
+from harness.verify.channels import PAPER_CHANNELS
 
-#: The paper's channels (Figs 6-11), compared by NRMSE.
-PAPER = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw", "LSSTipVxa")
 #: Channels kept in the stored run files.
-STORE_CHANNELS = PAPER + ("Azimuth", "RotSpeed", "Q_TFA1", "Q_TSS1", "Q_B1F1", "RtAeroCp", "RtAeroCt",
+STORE_CHANNELS = PAPER_CHANNELS + ("Azimuth", "RotSpeed", "Q_TFA1", "Q_TSS1", "Q_B1F1", "RtAeroCp", "RtAeroCt",
                           "RtAeroFxh", "RtAeroMxh", "GenTq")
 #: Initial side-to-side tower-top displacement of the kicked reduced run (m).
 KICK_TTDSPSS = -0.05

@@ -52,7 +52,8 @@ from harness.studies.loss_of_dynamics.metrics import (
     static_ss_estimate,
 )
 from harness.studies.loss_of_dynamics.modes import modal_summary
-from harness.studies.loss_of_dynamics.runs import FULL, PAPER, STORE_CHANNELS, Run, StudyConfig
+from harness.studies.loss_of_dynamics.runs import FULL, STORE_CHANNELS, Run, StudyConfig
+from harness.verify.channels import PAPER_CHANNELS
 
 SCHEMA = "kanewt-loss-of-dynamics-1"
 
@@ -120,7 +121,7 @@ def analyse(results: dict[str, Result], config: StudyConfig = FULL) -> dict[str,
     spec, base = default_spec(), base_case(config)
     ref = load_reference(config.case_name)
     n = results["full"].time.size
-    ref = Result(ref.time[:n], {c: ref[c][:n] for c in PAPER}, {c: ref.units[c] for c in PAPER})
+    ref = Result(ref.time[:n], {c: ref[c][:n] for c in PAPER_CHANNELS}, {c: ref.units[c] for c in PAPER_CHANNELS})
     models = {"openfast": {"label": "OpenFAST v5.0.0", "backend": "openfast", "change": "reference",
                            "out_file": None, "wall_time_s": None, "ttdspss": ss_metrics(ref, config.window)}}
     models.update({run.key: _entry(run, results[run.key], config) for run in config.models})
@@ -142,7 +143,7 @@ def analyse(results: dict[str, Result], config: StudyConfig = FULL) -> dict[str,
             "modes": modal_summary(spec, base, rpm)}
     report = {"schema": SCHEMA, "variant": config.variant, "case": config.case_name,
               "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"), "kanewt_version": kanewt_version(),
-              "window_s": list(config.window), "ss_band_hz": list(SS_BAND), "paper_channels": list(PAPER),
+              "window_s": list(config.window), "ss_band_hz": list(SS_BAND), "paper_channels": list(PAPER_CHANNELS),
               "models": models, "nrmse": nr, "errors": errors, "claim": verdict, "ablations": ablations,
               "mechanism": mech}
     mech["findings"] = findings(report)
