@@ -27,6 +27,14 @@ def backends() -> list[Backend]:
     derivation = Derivation(methods=METHODS, pairs=PAIRS, dof_sets=DOF_SETS, ci_sets=CI_SETS,
                             resolve_dofs=resolve_dofs, worker="backends.lagrange_symbolic.worker", labour=labour)
 
+    def campbell(backend: str, method: str, allowed: tuple[str, ...]):
+        def run(spec, case, rpms, n_azimuth=36, *, options=None):
+            from backends.lagrange_symbolic.campbell import campbell_function
+
+            return campbell_function(backend, method, allowed)(spec, case, rpms, n_azimuth, options=options)
+
+        return run
+
     def lagrange(spec, case, options):
         from backends.lagrange_symbolic.simulate import simulate_case
 
@@ -40,8 +48,10 @@ def backends() -> list[Backend]:
     return [
         Backend(name="lagrange_symbolic",
                 description="ElastoDyn-class model derived symbolically by Euler-Lagrange (symengine or sympy)",
-                simulate=lagrange, version=kanewt_version, derivation=derivation),
+                simulate=lagrange, version=kanewt_version, derivation=derivation,
+                campbell=campbell("lagrange_symbolic", "lagrange_se", ("lagrange", "lagrange_se"))),
         Backend(name="kane_symbolic",
                 description="ElastoDyn-class model derived symbolically by Kane's method (symengine or sympy)",
-                simulate=kane, version=kanewt_version),
+                simulate=kane, version=kanewt_version,
+                campbell=campbell("kane_symbolic", "kane_se", ("kane", "kane_se"))),
     ]

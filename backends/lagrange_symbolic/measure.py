@@ -122,9 +122,9 @@ def _time_rhs(nm: Any, dofs: tuple[str, ...], names: list[str], job: MeasureJob,
 
     from backends.lagrange_symbolic import codegen
     from backends.lagrange_symbolic.constants import constant_values
-    from backends.lagrange_symbolic.dofsets import DOF_NAMES
     from harness.physics.structure import turbine_parameters
     from harness.spec import default_spec
+    from harness.spec.dofs import DOF_NAMES
 
     rhs = codegen.rhs_function(nm)
     vals = constant_values(turbine_parameters(default_spec()))

@@ -120,6 +120,9 @@ class Backend:
     simulate: Callable[[TurbineSpec, Case, SimOptions], Result]
     version: Callable[[], str]
     modes: Callable[..., Any] | None = None
+    #: ``campbell(spec, case, rpms, n_azimuth, options=None) -> [[CampbellMode, ...] per rpm]``: the modes of the
+    #: periodic linearization after MBC3 (``harness.run.campbell``); ``None``: the backend cannot do it.
+    campbell: Callable[..., list[list[Any]]] | None = None
     linear_model: LinearModelFn | None = None
     derivation: Derivation | None = None
 
