@@ -80,9 +80,9 @@ def campbell_command(ctx: click.Context, backend_name: str, case: str, spec_path
     """Campbell diagram: modes (frequency, damping) of the periodic linearization after MBC3, per rotor speed."""
     from harness.atomicio import atomic_write
     from harness.run.campbell import check_azimuths, parse_rpms, run_campbell
+    from harness.run.inputs import load_spec
     from harness.run.progress import progress_bar
     from harness.run.registry import get_backend
-    from harness.spec import load_spec
     from harness.spec.cases import get_case
     from harness.verify.campbell import compare_run, reference_points
 

@@ -18,7 +18,8 @@ from harness.deck.reader import read_deck
 from harness.errors import DeckError, KanewtError, SpecError
 from harness.physics.aero.from_spec import rotor_aero_from_spec
 from harness.physics.structure import turbine_parameters
-from harness.spec import default_spec, load_spec
+from harness.run.inputs import load_spec
+from harness.spec import default_spec
 from harness.spec.cases import case_from_deck, read_case
 from harness.spec.files import read_spec, write_spec
 from harness.spec.model import compare_specs, iter_fields
