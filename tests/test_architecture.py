@@ -33,12 +33,26 @@ def _modules() -> dict[str, Path]:
 MODULES = _modules()
 
 
+def _type_checking_nodes(tree: ast.AST) -> set[int]:
+    """ids of the nodes inside ``if TYPE_CHECKING:`` blocks (imports for annotations only, never executed)."""
+    inside: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for child in node.body:
+                inside.update(id(n) for n in ast.walk(child))
+    return inside
+
+
 def _imports(name: str, path: Path) -> set[str]:
-    """kanewt modules imported by ``name`` (absolute and relative, at any depth of the file)."""
+    """kanewt modules imported by ``name`` at run time (absolute and relative, at any depth of the file;
+    imports for type annotations only, under ``if TYPE_CHECKING:``, are not dependencies)."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    annotations_only = _type_checking_nodes(tree)
     found: set[str] = set()
     for node in ast.walk(tree):
+        if id(node) in annotations_only:
+            continue
         targets: list[str] = []
         if isinstance(node, ast.Import):
             targets = [a.name for a in node.names]

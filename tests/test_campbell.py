@@ -21,12 +21,9 @@ CASE = "free_decay_parked"
 
 
 def kanewt(argv: list[str]) -> int:
-    """``harness.cli.main`` with the campbell command attached (the lead wires it into the group)."""
-    from harness.cli import cli, main
-    from harness.cli.campbell import campbell_command
+    """``kanewt ARGV`` in process (``harness.cli.main``): the exit code."""
+    from harness.cli import main
 
-    if "campbell" not in cli.commands:
-        cli.add_command(campbell_command)
     return main(argv)
 
 

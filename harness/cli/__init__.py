@@ -1,7 +1,7 @@
 """The ``kanewt`` command line: one click group.
 
 Commands: ``spec``, ``cases`` (:mod:`.spec`); ``backends``, ``simulate``, ``modes`` (:mod:`.simulate`);
-``compare``, ``report``, ``nightly``, ``bench`` (:mod:`.verify`); ``study loss``, ``study derive`` and the
+``compare``, ``report``, ``nightly``, ``bench`` (:mod:`.verify`); ``campbell`` (:mod:`.campbell`); ``study loss``, ``study derive`` and the
 alias ``derive`` (:mod:`.study`, contributed by :mod:`harness.studies`); ``reference convert``
 (:mod:`.reference`).
 
@@ -14,6 +14,7 @@ from __future__ import annotations
 import click
 
 from harness.cli import reference, simulate, spec, study, verify
+from harness.cli.campbell import campbell_command
 from harness.errors import KanewtError
 
 __all__ = ["cli", "main"]
@@ -33,6 +34,7 @@ def cli() -> None:
 for _command in (*spec.COMMANDS, *simulate.COMMANDS, *verify.COMMANDS, *study.COMMANDS, *reference.COMMANDS):
     cli.add_command(_command)
 cli.add_command(study.derive_alias, "derive")
+cli.add_command(campbell_command)
 
 # click >= 8.2 raises this for a group called without a command; older versions print the help and exit.
 _NO_ARGS_IS_HELP: type[BaseException] | tuple[()] = getattr(click.exceptions, "NoArgsIsHelpError", ())

@@ -13,21 +13,12 @@ from typing import Any
 
 import click
 
+from harness.cli.options import parse_key_values
 from harness.errors import KanewtError
 
 __all__ = ["campbell_command", "format_table"]
 
 _REFERENCE_CHOICES = ("stored", "live", "none")
-
-
-def _options(pairs: tuple[str, ...]) -> dict[str, str]:
-    out = {}
-    for opt in pairs:
-        if "=" not in opt:
-            raise KanewtError(f"--option expects KEY=VALUE, found {opt!r}")
-        k, v = opt.split("=", 1)
-        out[k.strip()] = v.strip()
-    return out
 
 
 def format_table(run: Any) -> list[str]:
@@ -91,7 +82,7 @@ def campbell_command(ctx: click.Context, backend_name: str, case: str, spec_path
     if get_backend(backend_name).campbell is None:
         raise KanewtError(f"backend {backend_name} cannot compute a Campbell diagram (no periodic linearization)")
     spec_, case_ = load_spec(spec_path, deck), get_case(case)
-    extra = _options(options)
+    extra = parse_key_values(options)
     with progress_bar(f"{backend_name}: campbell", len(rpms), quiet=quiet) as update:
         run = run_campbell(backend_name, spec_, case_, rpms, n_az, options=extra, progress=update)
     for line in format_table(run):
