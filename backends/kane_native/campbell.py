@@ -43,17 +43,6 @@ __all__ = ["campbell_for_case", "periodic_linearization", "rotor_model"]
 OPTIONS = ("max_step", "tolerance")
 
 
-class _Compiled:
-    """The compiled model with the ``active`` / ``accelerations`` interface of :func:`state_matrix`."""
-
-    def __init__(self, fast: FastKane) -> None:
-        self.fast = fast
-        self.active = fast.active
-
-    def accelerations(self, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, None]:
-        return self.fast.rhs(q, u), None
-
-
 def _symmetric_rotor(model: KaneModel) -> bool:
     cone = np.broadcast_to(model.cb, (3,))
     return bool(np.all(cone == cone[0]) and np.all(model.tip_mass == model.tip_mass[0]))
@@ -61,10 +50,10 @@ def _symmetric_rotor(model: KaneModel) -> bool:
 
 def rotor_model(model: KaneModel) -> RotorModel:
     """``model`` (compiled) as the periodic linearization's :class:`RotorModel`."""
-    compiled = _Compiled(FastKane(model))
-    return RotorModel(dof_names=DOF_NAMES, active=np.asarray(model.active), accelerations=compiled.fast.rhs,
+    fast = FastKane(model)
+    return RotorModel(dof_names=DOF_NAMES, active=np.asarray(model.active), accelerations=fast.rhs,
                       azimuth_offset=model.params.azim_b1_up + 0.5 * np.pi, symmetric=_symmetric_rotor(model),
-                      state_matrix=lambda q, u: state_matrix(compiled, q, u))
+                      state_matrix=lambda q, u: state_matrix(fast, q, u))
 
 
 def periodic_linearization(spec: TurbineSpec, case: Case, rpm: float, n_azimuth: int = 36, *,

@@ -21,12 +21,13 @@ from harness.physics.modal.modes import Mode, modes_from_eigen
 from harness.spec.dofs import DOF_NAMES, NDOF
 
 if TYPE_CHECKING:
+    from backends.kane_native.fast import FastKane
     from backends.kane_native.simulate import LoadFn
 
 __all__ = ["Mode", "modes", "state_matrix"]
 
 
-def state_matrix(model: KaneModel, q0: np.ndarray, u0: np.ndarray, rel_step: float = 1e-6,
+def state_matrix(model: KaneModel | FastKane, q0: np.ndarray, u0: np.ndarray, rel_step: float = 1e-6,
                  loads: LoadFn | None = None) -> np.ndarray:
     """``A = d(u_a, M^-1 f)/d(q_a, u_a)`` by central differences about (q0, u0); ``loads(t, q, u, kin)``
     (evaluated at t = 0 from each perturbed state, e.g. ServoDyn's generator torque law) is part of
