@@ -2,11 +2,11 @@
 
 Exudyn works in one inertial frame; this backend uses the IEC/OpenFAST one: x downwind (at zero yaw), y to
 the left looking downwind, z up. ElastoDyn stores every vector in the triad (z1, z2, z3) = (x, z, -y)
-(``design/elastodyn.md`` section 0); the frames below are the same frames, expressed in (x, y, z). Each
+(ElastoDyn.f90 ``SetCoordSy``, where ``z2`` is up); the frames below are the same frames, expressed in (x, y, z). Each
 function returns a 3x3 matrix whose *columns* are the frame's unit vectors in inertial coordinates, so a
 vector with frame components ``v_loc`` is ``R @ v_loc`` in inertial coordinates.
 
-Frames (ElastoDyn ``SetCoordSy``, ElastoDyn.f90:6033-6388; elastodyn.md section 2.1):
+Frames (ElastoDyn ``SetCoordSy``, ElastoDyn.f90:6033-6388):
 
 * tower top / baseplate b: the tower-top rotation.  Exudyn's ``MarkerSuperElementRigid`` (exponential map)
   turns the rotation vector ``theta = (theta_SS, theta_FA, 0)`` with ``theta_FA = sum phi'_FA,i(H) q_FA,i``

@@ -1,6 +1,6 @@
 """Time integration: Exudyn's implicit generalized-alpha solver (index 3) at the case's fixed step.
 
-Settings (``design/exudyn.md`` section 6, measured here):
+Settings (measured here with Exudyn 1.13.6; ``SimulationSettings.timeIntegration``):
 
 * ``GeneralizedAlpha`` with spectral radius rho_inf = 0.9 (Chung-Hulbert; the free decays change by less than
   0.01 % of the range between rho_inf = 0.8 and 1.0), fixed step ``case.sim.dt``, no adaptive step: a step
