@@ -18,4 +18,4 @@ REFERENCE_DIR = REPO_ROOT / "reference"
 REPORTS_DIR = REPO_ROOT / "reports"
 
 #: The read-only shared material of the project, when it sits beside the checkout (``../shared``).
-SHARED_DIR = REPO_ROOT.parent / "shared"
+SHARED_DIR = (REPO_ROOT.parent / "shared").resolve()
