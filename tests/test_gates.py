@@ -1,5 +1,7 @@
 """Regression gates: every registered backend x every case in reference/tolerances.toml, against the OpenFAST
-reference (tolerances) and against the stored golden metrics (drift).
+reference (tolerances) and against the stored golden metrics (drift). The reference is found through the
+reference library (:func:`harness.results.library.load_reference`: ``$KANEWT_REFS``, the package data,
+``../shared``) for the embedded turbine and the case's physics.
 
 The default run simulates each pair over the case's ``ci_tmax`` (20 s for the free decays and rated_steady,
 the whole 10 s of rigid_rated_aero); checks whose window does not fit that record (20..100 s) are
@@ -18,7 +20,7 @@ import importlib
 import pytest
 
 from harness.results import Result
-from harness.results.reference import load_reference
+from harness.results.library import load_reference
 from harness.run.registry import BACKEND_PACKAGES, available_backends
 from harness.run.runner import run_backend
 from harness.run.store import classify_exception
@@ -68,8 +70,8 @@ def _compare(backend: str, case_name: str, variant: str) -> tuple[Comparison, Re
     result = _run(backend, case_name, tmax)
     if isinstance(result, str):
         pytest.skip(result)
-    comp = compare(result, load_reference(case_name), case=case_name, backend=backend, tolerances=TOL,
-                   info_channels=[])
+    ref = load_reference(case_name, default_spec(), get_case(case_name).to_dict())  # user folders, package, shared
+    comp = compare(result, ref, case=case_name, backend=backend, tolerances=TOL, info_channels=[])
     return comp, result
 
 

@@ -15,6 +15,7 @@ import re
 import shutil
 import subprocess
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from harness.errors import KanewtError
@@ -63,7 +64,19 @@ def _checked(path: Path, source: str) -> Path:
 
 
 def identify(path: Path) -> OpenFASTExe:
-    """Run ``path -v`` and identify OpenFAST from its output; anything else raises a :class:`KanewtError`."""
+    """Run ``path -v`` and identify OpenFAST from its output; anything else raises a :class:`KanewtError`.
+
+    The answer is remembered per executable file (path, size and modification time), so that the results
+    store's keys (the backend's ``version`` and ``fingerprint``) do not start the program for every task."""
+    try:
+        st = path.stat()
+    except OSError:
+        return _identify(path, -1, -1)
+    return _identify(path, st.st_size, st.st_mtime_ns)
+
+
+@lru_cache(maxsize=16)
+def _identify(path: Path, size: int, mtime_ns: int) -> OpenFASTExe:
     try:
         proc = subprocess.run([str(path), "-v"], capture_output=True, text=True, timeout=PROBE_TIMEOUT_S,
                               stdin=subprocess.DEVNULL, check=False, errors="replace")

@@ -8,6 +8,9 @@ from harness.errors import KanewtError
 
 deck_option = click.option("--deck", type=click.Path(dir_okay=False), default=None,
                            help="Read the turbine from an OpenFAST .fst deck instead of the default.")
+refs_option = click.option("--refs", "refs", type=click.Path(file_okay=False), default=None,
+                           help="A folder of user OpenFAST references (`kanewt reference make`), searched before "
+                                "$KANEWT_REFS, the package data and ../shared.")
 spec_option = click.option("--spec", "spec_path", type=click.Path(), default=None,
                            help="Read the turbine from a kanewt turbine folder or turbine.toml.")
 

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from harness.cli.options import deck_option, spec_option, split_list
+from harness.cli.options import deck_option, refs_option, spec_option, split_list
 from harness.errors import KanewtError
 
 if TYPE_CHECKING:
@@ -91,18 +91,21 @@ def _results(inputs: tuple[str, ...], spec: TurbineSpec, case: Case, quiet: bool
 @click.option("--write-golden", "store_golden", is_flag=True,
               help="Store the checked metrics as golden values (reference/golden).")
 @click.option("--quiet", is_flag=True, help="No progress bar; list only failing checks and the summary line.")
+@refs_option
 @click.pass_context
 def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: str | None, spec_path: str | None,
             channels: str | None, window: str | None, json_path: str | None, tol_path: str | None,
-            tmax: float | None, ci: bool, drift: bool, store_golden: bool, quiet: bool) -> None:
+            tmax: float | None, ci: bool, drift: bool, store_golden: bool, quiet: bool, refs: str | None) -> None:
     """Compare results or backends with the OpenFAST reference of --case.
 
     Each RESULT_OR_BACKEND is a result file (.out, .outb, .out.gz) or a backend name, which is then run
-    on the case with the turbine of --spec/--deck (default: the embedded one). Prints channel, metric,
-    value, tolerance and pass/fail and writes JSON; exits 1 when a check fails its tolerance.
+    on the case with the turbine of --spec/--deck (default: the embedded one). The reference is the first
+    one made for that case, turbine and physics in --refs, $KANEWT_REFS, the package data or ../shared
+    (`kanewt reference list`; `kanewt reference make` makes one). Prints channel, metric, value, tolerance
+    and pass/fail and writes JSON; exits 1 when a check fails its tolerance.
     """
     from harness.atomicio import atomic_write
-    from harness.results.reference import load_reference
+    from harness.results.library import load_reference
     from harness.run.inputs import resolve_inputs
     from harness.verify.compare import compare as run_compare
     from harness.verify.compare import comparison_document, format_table
@@ -114,7 +117,7 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: s
                           "with --spec or --deck")
     tol = load_tolerances(tol_path)
     spec, case = resolve_inputs(case_name, deck, spec_path)
-    ref = load_reference(case.name)
+    ref = load_reference(case.name, spec, case.to_dict(), refs)
     if ci:
         ci_tmax = tol.case(case.name).ci_tmax
         if ci_tmax is None:
@@ -166,13 +169,15 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: s
               help="Results store (default: $KANEWT_CACHE or ./.kanewt-cache).")
 @click.option("--tmax", type=float, default=None, help="Simulated time (s) instead of the case's.")
 @click.option("--no-run", is_flag=True, help="Use stored results only; never simulate.")
+@refs_option
 @click.pass_context
 def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, backends: str | None,
-           out_dir: str, store_dir: str | None, tmax: float | None, no_run: bool) -> None:
+           out_dir: str, store_dir: str | None, tmax: float | None, no_run: bool, refs: str | None) -> None:
     """Write reports/<case>/index.html (self-contained), summary.md and metrics.json.
 
     Results come from the results store; only (spec, case, backend, version) combinations not stored yet
-    are simulated. Exits 1 when a check fails.
+    are simulated. The reference of a case is found as `kanewt compare` finds it (--refs, $KANEWT_REFS, the
+    package data, ../shared). Exits 1 when a check fails.
     """
     from harness.report import report_cases
     from harness.results.reference import reference_cases
@@ -187,7 +192,7 @@ def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, bac
         raise KanewtError("give --case NAME (repeatable) or --all")
     chosen = split_list(backends) or sorted(available_backends())
     reports = report_cases(names, chosen, Path(out_dir), ResultStore(store_dir), tmax=tmax, run=not no_run,
-                           index=True, echo=click.echo)
+                           index=True, refs=refs, echo=click.echo)
     if any(r.failed for r in reports):
         ctx.exit(1)
 
@@ -204,12 +209,16 @@ def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, bac
               show_default=True)
 @click.option("--retry-failed", is_flag=True, help="Rerun tasks recorded as failed or unsupported.")
 @click.option("--no-reports", is_flag=True, help="Do not rebuild the reports at the end.")
+@click.option("--refs", "refs", type=click.Path(file_okay=False), default=None,
+              help="Reference folder: searched first, and where openfast runs of cases without a reference are "
+                   "stored (default: the matrix's refs, the first folder of $KANEWT_REFS, or <store>/references).")
 @click.pass_context
 def nightly(ctx: click.Context, matrix_path: str | None, scheduler: str | None, workers: int,
-            store_dir: str | None, reports_dir: str, retry_failed: bool, no_reports: bool) -> None:
+            store_dir: str | None, reports_dir: str, retry_failed: bool, no_reports: bool, refs: str | None) -> None:
     """Cross-validate every (backend, case) of a matrix on Dask; exits 1 if a task or gate fails.
 
-    Finished tasks are kept in the results store, so an interrupted run resumes where it stopped.
+    Finished tasks are kept in the results store, so an interrupted run resumes where it stopped. With
+    openfast in the matrix, its runs go first and a case without an OpenFAST reference gets one from them.
     """
     from harness.run.nightly import load_matrix, run_nightly
     from harness.run.store import ResultStore
@@ -217,7 +226,7 @@ def nightly(ctx: click.Context, matrix_path: str | None, scheduler: str | None, 
     matrix = load_matrix(matrix_path)
     summary = run_nightly(matrix, ResultStore(store_dir), scheduler=scheduler, workers=workers,
                           reports_dir=None if no_reports else Path(reports_dir), retry_failed=retry_failed,
-                          echo=click.echo)
+                          refs=refs, echo=click.echo)
     if summary.failed:
         ctx.exit(1)
 

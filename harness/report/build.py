@@ -32,7 +32,7 @@ from harness.report.sections import (
     runtime_html,
 )
 from harness.results import Result, kanewt_version
-from harness.results.reference import load_reference
+from harness.results.library import load_reference
 from harness.verify.compare import (
     CompareError,
     Comparison,
@@ -234,9 +234,11 @@ def _provenance_html(ref: Result, entries: Sequence[Entry], comps: dict[str, Com
         provs.append(dict(prov, run=e.status))
     body = H.table(["", *(e.backend for e in entries)],
                    [[k, *(p.get(k) for p in provs)] for k in ("run", *keys)])
-    body += H.table(["reference", "description", "source SHA-256"],
-                    [["OpenFAST v5.0.0 (reference/openfast)", ref.metadata.get("description", ""),
-                      ref.metadata.get("source_sha256", "")]])
+    made_by = f"OpenFAST {ref.metadata.get('openfast_version') or 'v5.0.0'}"
+    source = ref.metadata.get("reference_source", "reference/openfast")
+    body += H.table(["reference", "description", "source SHA-256 / deck SHA-256"],
+                    [[f"{made_by}: {source}", ref.metadata.get("description", ""),
+                      ref.metadata.get("source_sha256") or ref.metadata.get("deck_sha256", "")]])
     settings = next((c.provenance.get("case_settings") for c in comps.values()
                      if c.provenance.get("case_settings")), None)
     if settings is not None:
@@ -258,7 +260,7 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
     ``bench/bench-*.json``.
     """
     tol = tolerances or load_tolerances()
-    ref = ref if ref is not None else load_reference(case)
+    ref = ref if ref is not None else load_reference(case)  # the embedded turbine's reference of that name
     folder = out_root / case
     folder.mkdir(parents=True, exist_ok=True)
     comps: dict[str, Comparison] = {}

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from harness.errors import KanewtError
 from harness.report.build import CaseReport, Entry, build_case_report, build_index
+from harness.results.library import RefsArg
 from harness.run.store import ResultStore, get_or_run, make_task
 from harness.spec.cases import Case, get_case
 from harness.verify.tolerances import Tolerances, load_tolerances
@@ -46,9 +47,15 @@ def collect_entries(case: Case, backends: Sequence[str], store: ResultStore, spe
 
 def report_cases(cases: Sequence[str], backends: Sequence[str], out_root: Path, store: ResultStore, *,
                  tmax: float | None = None, run: bool = True, tolerances: Tolerances | None = None,
-                 spec_path: str | None = None, index: bool = True,
+                 spec_path: str | None = None, index: bool = True, refs: RefsArg = None,
                  echo: Callable[[str], None] | None = None) -> list[CaseReport]:
-    """Build the report of every case in ``cases`` (and the index page when ``index``)."""
+    """Build the report of every case in ``cases`` (and the index page when ``index``).
+
+    Each case is compared with the first OpenFAST reference made for it, its turbine and its physics in
+    ``refs``, ``$KANEWT_REFS``, the package data or ``../shared`` (:func:`harness.results.library.load_reference`;
+    none: a :class:`~harness.errors.CaseError` saying how to make one), found before anything runs.
+    """
+    from harness.results.library import load_reference
     from harness.run.inputs import load_spec
 
     tol = tolerances or load_tolerances()
@@ -58,8 +65,9 @@ def report_cases(cases: Sequence[str], backends: Sequence[str], out_root: Path, 
         case = get_case(name)
         if tmax is not None:
             case = case.with_sim(tmax=tmax)
+        ref = load_reference(case.name, spec, case.to_dict(), refs)
         entries = collect_entries(case, backends, store, spec, spec_path=spec_path, run=run, echo=echo)
-        reports.append(build_case_report(case.name, entries, out_root, tolerances=tol, echo=echo))
+        reports.append(build_case_report(case.name, entries, out_root, tolerances=tol, ref=ref, echo=echo))
     if index:
         path = build_index(out_root)
         if echo:

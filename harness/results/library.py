@@ -26,7 +26,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -42,13 +42,17 @@ from harness.results.result import Result
 from harness.spec.case_compare import physics_difference
 from harness.spec.model import TurbineSpec
 
-__all__ = ["REFS_ENV", "ReferenceEntry", "user_reference_dirs", "reference_entries", "find_reference",
-           "load_reference", "store_reference"]
+__all__ = ["REFS_ENV", "OPENFAST_PROVENANCE", "ReferenceEntry", "user_reference_dirs", "reference_folder",
+           "reference_entries", "find_reference", "load_reference", "store_reference"]
 
 #: Environment variable naming the user's reference folders.
 REFS_ENV = "KANEWT_REFS"
 #: Where the project's measured OpenFAST runs sit when ``../shared`` is beside the checkout.
 SHARED_REFERENCE_DIR = SHARED_DIR / "reference" / "openfast"
+#: Metadata of an openfast result kept in a stored reference's provenance (``reference.json``).
+OPENFAST_PROVENANCE = ("openfast_version", "openfast_commit", "openfast_header", "openfast_exe", "openfast_precision",
+                       "openfast_compiler", "deck_sha256", "deck_files", "backend_version", "kanewt_version",
+                       "git_commit", "wall_time_s")
 _REFERENCE_JSON = "reference.json"
 _FORMAT = "kanewt-reference-1"
 
@@ -69,11 +73,33 @@ class ReferenceEntry:
         return f"{self.source} reference {self.case} ({self.location})"
 
 
-def user_reference_dirs(refs: str | os.PathLike[str] | None = None) -> list[Path]:
-    """``refs`` (if given) then the folders of ``$KANEWT_REFS``, in search order."""
-    dirs = [Path(refs)] if refs is not None else []
+#: One reference folder, several (searched in order) or none.
+RefsArg = str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None
+
+
+def user_reference_dirs(refs: RefsArg = None) -> list[Path]:
+    """``refs`` (a folder or a sequence of folders, if given) then the folders of ``$KANEWT_REFS``, in search
+    order."""
+    if refs is None:
+        dirs: list[Path] = []
+    elif isinstance(refs, str | os.PathLike):
+        dirs = [Path(refs)]
+    else:
+        dirs = [Path(r) for r in refs]
     dirs += [Path(p) for p in os.environ.get(REFS_ENV, "").split(os.pathsep) if p.strip()]
     return dirs
+
+
+def reference_folder(refs: str | os.PathLike[str] | None = None) -> Path:
+    """The folder new references are stored in: ``refs``, else the first folder of ``$KANEWT_REFS``.
+
+    Raises:
+        KanewtError: neither is given (the message names both).
+    """
+    dirs = user_reference_dirs(refs)
+    if not dirs:
+        raise KanewtError(f"no reference folder: give --refs DIR (or --out DIR) or set {REFS_ENV}=DIR")
+    return dirs[0]
 
 
 # ---------------------------------------------------------------------------------------------- sources
@@ -164,7 +190,7 @@ def _with_meta(result: Result, meta: dict[str, Any]) -> Result:
     return result
 
 
-def reference_entries(refs: str | os.PathLike[str] | None = None) -> list[ReferenceEntry]:
+def reference_entries(refs: RefsArg = None) -> list[ReferenceEntry]:
     """Every reference the library knows, in search order (user folders, package data, ``../shared``)."""
     entries: list[ReferenceEntry] = []
     for folder in user_reference_dirs(refs):
@@ -177,7 +203,7 @@ def reference_entries(refs: str | os.PathLike[str] | None = None) -> list[Refere
 
 # ----------------------------------------------------------------------------------------------- lookup
 def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: dict[str, Any] | None = None,
-                   refs: str | os.PathLike[str] | None = None) -> ReferenceEntry:
+                   refs: RefsArg = None) -> ReferenceEntry:
     """The first reference of ``case_name`` made for turbine ``spec`` (default: the embedded turbine) with case
     settings equal to ``settings`` (when given) except the record length and the output selection.
 
@@ -192,7 +218,8 @@ def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: di
     want_spec = hash_of(spec)
 
     same_name = [e for e in reference_entries(refs) if e.case == case_name]
-    hint = f"make one with `kanewt reference make --case {case_name}` (needs an OpenFAST executable)"
+    hint = (f"make one with `kanewt reference make --case {case_name} --refs DIR` (the case name or its file, with "
+            f"the same --spec/--deck; needs an OpenFAST executable) and find it with --refs DIR or {REFS_ENV}=DIR")
     if not same_name:
         raise CaseError(f"no OpenFAST reference for case {case_name!r}; {hint}")
     reasons = []
@@ -210,7 +237,7 @@ def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: di
 
 
 def load_reference(case_name: str, spec: TurbineSpec | None = None, settings: dict[str, Any] | None = None,
-                   refs: str | os.PathLike[str] | None = None) -> Result:
+                   refs: RefsArg = None) -> Result:
     """Load the matching reference (see :func:`find_reference`); its metadata names the source."""
     entry = find_reference(case_name, spec, settings, refs)
     result = entry.load()
@@ -224,11 +251,14 @@ def store_reference(result: Result, case_settings: dict[str, Any], spec_name: st
     """Store an OpenFAST run as a user reference ``<refs>/<case>/<spec_hash>/`` and return that folder.
 
     The data file and ``case.json`` are written first and ``reference.json`` last, each atomically, so a
-    folder without ``reference.json`` is an interrupted store and is never found by the library.
+    folder without ``reference.json`` is an interrupted store and is never found by the library. A reference
+    already in that folder is replaced: its ``reference.json`` is removed first, so that an interrupted
+    replacement never pairs the old provenance with the new data.
     """
     case = str(case_settings["name"])
     folder = Path(refs) / case / spec_hash
     folder.mkdir(parents=True, exist_ok=True)
+    (folder / _REFERENCE_JSON).unlink(missing_ok=True)
     write_out(result, folder / f"{case}.out.gz")
     with atomic_write(folder / "case.json") as fh:
         json.dump(case_settings, fh, indent=1, sort_keys=True)

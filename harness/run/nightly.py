@@ -18,7 +18,20 @@ Matrix file (TOML; relative paths are relative to the matrix file)::
     cases = ["*"]
     override = { sim = { tmax = 20.0 } }
 
+    refs = "references"                 # optional: the folder of OpenFAST references (see below)
+
 Without a matrix: every registered backend x every reference case, at the cases' own settings.
+
+References: each result is compared with the first OpenFAST reference made for its case, turbine and physics
+(:func:`harness.results.library.find_reference`) in the nightly's reference folder (``--refs``, else the
+matrix's ``refs``, else the first folder of ``$KANEWT_REFS``, else ``<store>/references``), the other user
+folders, the package data and ``../shared``. ``openfast`` may be in the matrix like any backend: its tasks run
+first (a higher Dask priority), and a case that has no reference gets one from them, so a new case is verified
+in the same run: the longest successful openfast run of that case (same physics) is stored in the reference
+folder (:func:`harness.results.library.store_reference`) before the gates compare the other backends with it.
+An openfast run of a case that has a reference already is compared with that reference like the others. The
+results store keys an openfast run by turbine, case, OpenFAST version and the deck kanewt writes
+(``Backend.fingerprint``), so it is not recomputed when another backend's code changes.
 
 Each task runs :func:`harness.run.store.execute` on a worker of a ``dask.distributed`` cluster (by default a
 ``LocalCluster(n_workers=N, threads_per_worker=1, processes=True)`` on 127.0.0.1, or an existing scheduler)
@@ -43,6 +56,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import KanewtError
+from harness.run.nightly_refs import REFERENCE_BACKEND, NightlyReferences, fill_references, nightly_reference_folder
 from harness.run.store import ResultStore, Task, make_task, resolve_backend
 from harness.spec.cases import Case, case_from_dict, get_case
 from harness.verify.compare import CompareError, Outcome, compare
@@ -52,7 +66,7 @@ from harness.verify.tolerances import Tolerances, load_tolerances
 __all__ = ["MatrixError", "MatrixEntry", "Matrix", "TaskState", "NightlySummary", "default_matrix",
            "load_matrix", "plan", "run_nightly"]
 
-_ALLOWED_TOP = ("spec", "plugin", "task", "product")
+_ALLOWED_TOP = ("spec", "refs", "plugin", "task", "product")
 _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
@@ -74,6 +88,7 @@ class Matrix:
     spec_path: str | None
     entries: list[MatrixEntry]
     plugins: list[str] = field(default_factory=list)
+    refs: str | None = None
 
 
 def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
@@ -128,6 +143,9 @@ def load_matrix(path: str | Path | None) -> Matrix:
         return str(base / q) if (x.endswith(".py") or "/" in x) and not q.is_absolute() else x
 
     spec_path = local(doc["spec"]) if "spec" in doc else None
+    if "refs" in doc and not isinstance(doc["refs"], str):
+        raise MatrixError(f"{p}: 'refs' must be a folder name (a string), found {doc['refs']!r}")
+    refs = str(base / doc["refs"]) if "refs" in doc else None
     plugins: list[str] = []
     plugin_backends: dict[str, str] = {}
     for i, pl in enumerate(doc.get("plugin", [])):
@@ -174,7 +192,7 @@ def load_matrix(path: str | Path | None) -> Matrix:
         raise MatrixError(f"{p}: the matrix has no [[task]] or [[product]] entries")
     for e in entries:
         resolve_backend(e.backend, e.plugin)  # unknown backend: fail now, naming it
-    return Matrix(path=str(p), spec_path=spec_path, entries=entries, plugins=plugins)
+    return Matrix(path=str(p), spec_path=spec_path, entries=entries, plugins=plugins, refs=refs)
 
 
 # ============================================================================ planning and running
@@ -195,6 +213,7 @@ class NightlySummary:
     gate_outcomes: list[Outcome] = field(default_factory=list)
     gate_notes: list[str] = field(default_factory=list)
     reports: list[Any] = field(default_factory=list)
+    references_made: list[str] = field(default_factory=list)
     elapsed_s: float = 0.0
 
     def count(self, status: str) -> int:
@@ -250,9 +269,10 @@ def _execute_all(pending: Sequence[TaskState], store: ResultStore, scheduler: st
         where = scheduler or f"local cluster, {workers} worker process(es) on 127.0.0.1"
         echo(f"nightly: running {len(pending)} task(s) on {where}")
         futures = {}
-        for st in sorted(pending, key=lambda s: -s.task.cost):
+        for st in sorted(pending, key=lambda s: (s.task.backend != REFERENCE_BACKEND, -s.task.cost)):
+            first = st.task.backend == REFERENCE_BACKEND  # references first: the others are compared with them
             fut = client.submit(execute, st.task.as_dict(), str(store.root.resolve()), pure=False,
-                                key=f"kanewt-{st.task.key}-{uuid.uuid4().hex[:8]}")
+                                priority=1 if first else 0, key=f"kanewt-{st.task.key}-{uuid.uuid4().hex[:8]}")
             futures[fut] = st
         for done, fut in enumerate(as_completed(list(futures)), start=1):
             st = futures[fut]
@@ -274,18 +294,20 @@ def _execute_all(pending: Sequence[TaskState], store: ResultStore, scheduler: st
             cluster.close()
 
 
-def _gates(states: Sequence[TaskState], store: ResultStore,
-           tol: Tolerances) -> tuple[list[Outcome], list[str]]:
-    from harness.results.reference import load_reference, reference_cases
-
-    refs = set(reference_cases())
+def _gates(states: Sequence[TaskState], store: ResultStore, tol: Tolerances,
+           refs: NightlyReferences) -> tuple[list[Outcome], list[str]]:
     outcomes: list[Outcome] = []
     notes: list[str] = []
     for st in states:
-        if st.status != "ok" or st.task.case_name not in refs:
+        if st.status != "ok":
+            continue
+        ref, why = refs.reference_of(st.task)
+        if ref is None:
+            note = f"{st.task.case_name}: not compared: {why}" if why else ""
+            if note and note not in notes:
+                notes.append(note)
             continue
         result = store.load(st.task.key)
-        ref = load_reference(st.task.case_name)
         try:
             comp = compare(result, ref, case=st.task.case_name, backend=st.task.backend, tolerances=tol,
                            info_channels=[])
@@ -294,6 +316,8 @@ def _gates(states: Sequence[TaskState], store: ResultStore,
                                     "-", "fail", str(exc)))
             continue
         outcomes.extend(comp.checks)
+        if st.task.backend == REFERENCE_BACKEND:
+            continue  # OpenFAST against a reference: its tolerance checks only (no golden metrics of a model)
         d = drift_outcomes(comp, result, tol)
         if isinstance(d, str):
             if d not in notes:
@@ -304,32 +328,35 @@ def _gates(states: Sequence[TaskState], store: ResultStore,
 
 
 def _rebuild_reports(states: Sequence[TaskState], store: ResultStore, reports_dir: Path, tol: Tolerances,
-                     echo: Callable[[str], None]) -> list[Any]:
+                     refs: NightlyReferences, echo: Callable[[str], None]) -> list[Any]:
     from harness.report import Entry, build_case_report, build_index
-    from harness.results.reference import reference_cases
 
-    refs = set(reference_cases())
     best: dict[tuple[str, str], TaskState] = {}
+
     def rank(st: TaskState) -> tuple[bool, float]:
         return (st.status == "ok", st.task.tmax)
 
     for st in states:  # per (case, backend): the longest successful run, else the longest attempt
         k = (st.task.case_name, st.task.backend)
-        if st.task.case_name in refs and st.record is not None and (k not in best or rank(st) > rank(best[k])):
+        if st.record is not None and (k not in best or rank(st) > rank(best[k])):
             best[k] = st
     reports = []
     for case in sorted({c for c, _ in best}):
+        chosen = [(backend, st) for (c, backend), st in sorted(best.items()) if c == case]
+        ref = next((r for r, _ in (refs.reference_of(st.task) for _, st in chosen) if r is not None), None)
+        if ref is None:
+            continue
         entries = []
-        for (c, backend), st in sorted(best.items()):
-            if c != case:
-                continue
+        for backend, st in chosen:
             rec = st.record or {}
+            if refs.reference_of(st.task) == (None, ""):
+                continue  # the run that is this case's reference
             if rec.get("status") == "ok":
                 entries.append(Entry(backend, store.load(st.task.key), "ok", "", rec))
             else:
                 entries.append(Entry(backend, None, str(rec.get("status")),
                                      (rec.get("error") or {}).get("message", ""), rec))
-        reports.append(build_case_report(case, entries, reports_dir, tolerances=tol, echo=echo))
+        reports.append(build_case_report(case, entries, reports_dir, tolerances=tol, ref=ref, echo=echo))
     if reports:
         echo(f"wrote {build_index(reports_dir)}")
     return reports
@@ -337,12 +364,18 @@ def _rebuild_reports(states: Sequence[TaskState], store: ResultStore, reports_di
 
 def run_nightly(matrix: Matrix, store: ResultStore, *, scheduler: str | None = None, workers: int = 2,
                 reports_dir: Path | None = None, retry_failed: bool = False,
-                tolerances: Tolerances | None = None, echo: Callable[[str], None] = print) -> NightlySummary:
-    """Run the matrix (skipping stored tasks), evaluate the gates, rebuild the reports, print a summary."""
+                tolerances: Tolerances | None = None, refs: str | os.PathLike[str] | None = None,
+                echo: Callable[[str], None] = print) -> NightlySummary:
+    """Run the matrix (skipping stored tasks; openfast first), store the missing references from its openfast
+    runs, evaluate the gates, rebuild the reports, print a summary. ``refs``: the reference folder (default:
+    the matrix's ``refs``, ``$KANEWT_REFS`` or ``<store>/references``, :mod:`harness.run.nightly_refs`)."""
+    from harness.run.inputs import load_spec
+
     if workers < 1:
         raise KanewtError(f"--workers must be at least 1, found {workers}")
     t0 = time.perf_counter()
     tol = tolerances or load_tolerances()
+    references = NightlyReferences(nightly_reference_folder(store, refs, matrix.refs), load_spec(matrix.spec_path))
     states = plan(matrix, store, retry_failed)
     pending = [s for s in states if s.record is None]
     cached = len(states) - len(pending)
@@ -351,9 +384,10 @@ def run_nightly(matrix: Matrix, store: ResultStore, *, scheduler: str | None = N
     if pending:
         _execute_all(pending, store, scheduler, workers, echo)
     summary = NightlySummary(states)
-    summary.gate_outcomes, summary.gate_notes = _gates(states, store, tol)
+    summary.references_made = fill_references(states, store, references, echo)
+    summary.gate_outcomes, summary.gate_notes = _gates(states, store, tol, references)
     if reports_dir is not None:
-        summary.reports = _rebuild_reports(states, store, reports_dir, tol, echo)
+        summary.reports = _rebuild_reports(states, store, reports_dir, tol, references, echo)
     summary.elapsed_s = time.perf_counter() - t0
     _print_summary(summary, echo)
     return summary
@@ -374,6 +408,8 @@ def _print_summary(s: NightlySummary, echo: Callable[[str], None]) -> None:
         if st.status in ("failed", "unsupported"):
             msg = (st.record.get("error") or {}).get("message", "")
             echo(f"  {st.status.upper()}: {st.task.label}: {msg}")
+    if s.references_made:
+        echo(f"references made from openfast runs: {len(s.references_made)} ({', '.join(s.references_made)})")
     n = {k: sum(1 for o in s.gate_outcomes if o.status == k) for k in ("pass", "fail", "skip")}
     echo(f"gates: {n['pass']} passed, {n['fail']} failed, {n['skip']} skipped")
     for o in s.gate_failures:

@@ -125,6 +125,13 @@ class Backend:
     campbell: Callable[..., list[list[Any]]] | None = None
     linear_model: LinearModelFn | None = None
     derivation: Derivation | None = None
+    #: ``fingerprint(spec, case) -> str``: what determines the backend's results besides the turbine, the case and
+    #: :attr:`version`, for the key of the results store (:func:`harness.run.store.make_task`). ``None``: the
+    #: source files of the backend's package and of the harness modules every backend builds on
+    #: (:data:`harness.run.store.SIMULATION_SOURCES`), so that any edit of a model recomputes its results. A
+    #: backend whose results do not depend on kanewt's physics (``openfast``: a deck run by an external program)
+    #: declares its own, so that it is not recomputed when another backend's code changes.
+    fingerprint: Callable[[TurbineSpec, Case], str] | None = None
 
 
 def _collect() -> tuple[dict[str, Backend], dict[str, str]]:

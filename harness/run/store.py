@@ -7,12 +7,15 @@ Layout under the store root (default ``./.kanewt-cache``, or ``$KANEWT_CACHE``):
     results/<key>.json    the status record; written last, so its presence marks a finished task
 
 ``key`` is the SHA-256 (first 24 hex digits) of the turbine spec hash, the case in file form (every key
-explicit), the backend name and version, the kanewt version and a fingerprint of the source files that
-determine the simulation (the backend's package and the harness modules it builds on), so an edited model
-never reuses a stale result. Both files are written atomically (:func:`harness.atomicio.atomic_write`):
-a killed task leaves either nothing or a complete result. The status is ``ok``, ``failed`` (exception or
-non-finite values; message and traceback kept) or ``unsupported`` (the backend cannot run this case yet:
-``NotImplementedError``).
+explicit), the backend name and version, the kanewt version and a fingerprint of what determines the
+simulation: by default the source files of the backend's package and of the harness modules it builds on
+(:data:`SIMULATION_SOURCES`), so an edited model never reuses a stale result; a backend that declares
+``Backend.fingerprint`` gives its own (``openfast``: the deck kanewt writes for the case, the files it names
+and the executable's precision, so an OpenFAST run is keyed by turbine, case and OpenFAST version and is not
+recomputed when kanewt's physics code changes). Both files are written atomically
+(:func:`harness.atomicio.atomic_write`): a killed task leaves either nothing or a complete result. The
+status is ``ok``, ``failed`` (exception or non-finite values; message and traceback kept) or ``unsupported``
+(the backend cannot run this case yet: ``NotImplementedError``).
 """
 
 from __future__ import annotations
@@ -188,9 +191,10 @@ def make_task(backend: str, case: Case, spec: Any, spec_path: str | None = None,
     from harness.spec import spec_hash
 
     be = resolve_backend(backend, plugin)
+    code = be.fingerprint(spec, case) if be.fingerprint is not None else code_fingerprint(be)
     identity = {"format": STORE_FORMAT, "spec_hash": spec_hash(spec), "case": case.to_dict(),
                 "backend": backend, "backend_version": be.version(), "kanewt_version": kanewt_version(),
-                "code": code_fingerprint(be)}
+                "code": code}
     blob = json.dumps(identity, sort_keys=True, separators=(",", ":")).encode()
     key = hashlib.sha256(blob).hexdigest()[:24]
     return Task(key=key, backend=backend, case=case.to_dict(), spec_path=spec_path, plugin=plugin,
