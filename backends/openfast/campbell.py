@@ -108,50 +108,63 @@ def linearize(spec: TurbineSpec, case: Case, rpm: float, n_azimuth: int = 36, *,
     opts = _check_options(options)
     n_azimuth = check_azimuths(n_azimuth)
     tmax = _float_option(opts, "tmax", TMAX)
-    timeout = _float_option(opts, "timeout", None)
     assert tmax is not None
-    exe = identify(find_executable(opts.get("exe")))
     parked = rpm == 0
     ccase = campbell_case(case, rpm)
     if parked:
         tmax = 2.0 * ccase.sim.dt
     ccase = ccase.with_sim(tmax=tmax, dt_out=min(1.0, tmax))
     overrides = linearization_overrides(n_azimuth, tmax, min(1.0, tmax), parked=parked)
+    series, meta = run_linearization(spec, ccase, overrides, 1 if parked else n_azimuth, f"at {rpm:g} rpm", opts,
+                                     progress)
+    res = mbc3(series.a, series.azimuths, series.rotor_speed, series.layout)
+    modes = identify_modes(res.a_avg, series.layout)
+    return OpenFASTLinearization(rpm=float(rpm), series=series, mbc=res, modes=modes, metadata=meta)
+
+
+def run_linearization(spec: TurbineSpec, lin_case: Case, overrides: dict[str, dict[str, Any]], expected: int,
+                      where: str, opts: Mapping[str, Any],
+                      progress: Callable[[float, float], None] | None = None) -> tuple[LinSeries, dict[str, Any]]:
+    """Write the deck of ``lin_case`` with the linearization ``overrides`` (:func:`linearization_overrides`), run
+    OpenFAST and read its ``expected`` ``.lin`` files; return them and the run's provenance. The run folder is
+    removed unless the option ``run_dir`` keeps it; ``where`` ("at 6 rpm") names the operating point in errors."""
+    timeout = _float_option(opts, "timeout", None)
+    exe = identify(find_executable(opts.get("exe")))
     keep = opts.get("run_dir")
     folder = Path(keep) if keep else Path(tempfile.mkdtemp(prefix="kanewt-openfast-lin-"))
     if keep and folder.exists() and any(folder.iterdir()):
-        raise KanewtError(f"openfast campbell: run_dir {folder} is not empty; give a new or empty folder")
+        raise KanewtError(f"openfast linearization: run_dir {folder} is not empty; give a new or empty folder")
     try:
-        fst = write_deck(spec, ccase, folder, root=ROOT, outlist=OUT_CHANNELS, overrides=overrides)
+        fst = write_deck(spec, lin_case, folder, root=ROOT, outlist=OUT_CHANNELS, overrides=overrides)
         digest = deck_hash(fst)
         t0 = time.perf_counter()
-        tail = _run(exe, fst, tmax, progress, timeout)
+        tail = _run(exe, fst, lin_case.sim.tmax, progress, timeout)
         wall = time.perf_counter() - t0
-        series = _read_series(folder, rpm, n_azimuth, tail)
+        series = _read_series(folder, expected, where, tail)
         header = _header_line(series.files[0].path)
     finally:
         if not keep:
             shutil.rmtree(folder, ignore_errors=True)
-    res = mbc3(series.a, series.azimuths, series.rotor_speed, series.layout)
-    modes = identify_modes(res.a_avg, series.layout)
-    settings = {k: v for k, v in overrides["Fst"].items() if parked or k != "LinTimes"}
+    steady = bool(overrides["Fst"].get("CalcSteady"))
+    settings = {k: v for k, v in overrides["Fst"].items() if not (steady and k == "LinTimes")}  # unread then
     meta = {"openfast_version": exe.version, "openfast_commit": _commit(header), "openfast_header": header,
             "openfast_exe": str(exe.path), "openfast_precision": exe.precision, "deck_sha256": digest,
-            "deck_settings": {"Fst": settings, "ElastoDyn": {"GenDOF": False, "RotSpeed": float(rpm)},
-                              "ServoDyn": {"VSContrl": 0}, "CompAero": 0, "DT": ccase.sim.dt},
+            "deck_settings": {"Fst": settings, "ElastoDyn": {"GenDOF": lin_case.dofs["GenDOF"],
+                                                             "RotSpeed": lin_case.initial.RotSpeed},
+                              "ServoDyn": {"VSContrl": lin_case.control.VSContrl},
+                              "CompAero": 2 if lin_case.aero_enabled else 0, "DT": lin_case.sim.dt},
             "lin_times_s": [f.time for f in series.files], "wall_time_s": wall,
             "run_dir": str(folder) if keep else None}
-    return OpenFASTLinearization(rpm=float(rpm), series=series, mbc=res, modes=modes, metadata=meta)
+    return series, meta
 
 
-def _read_series(folder: Path, rpm: float, n_azimuth: int, tail: list[str]) -> LinSeries:
+def _read_series(folder: Path, expected: int, where: str, tail: list[str]) -> LinSeries:
     paths = lin_paths(folder, f"{ROOT}.*.lin")
-    expected = 1 if rpm == 0 else n_azimuth
     if any(_NOT_STEADY in line for line in tail) or (len(paths) == 1 and expected > 1):
-        raise SimulationError(f"openfast campbell: CalcSteady found no periodic operating point at {rpm:g} rpm "
+        raise SimulationError(f"openfast campbell: CalcSteady found no periodic operating point {where} "
                               "before TMax (OpenFAST linearized once at the end); raise the option tmax")
     if len(paths) != expected:
-        raise SimulationError(f"openfast campbell: expected {expected} linearization files at {rpm:g} rpm, found "
+        raise SimulationError(f"openfast linearization: expected {expected} linearization files {where}, found "
                               f"{len(paths)}: {fatal_message(tail)}")
     return read_lin_series(paths)
 

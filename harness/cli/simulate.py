@@ -54,9 +54,16 @@ def simulate(backend_name: str, case: str | None, deck: str | None, spec_path: s
 @deck_option
 @spec_option
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Also write JSON.")
+@click.option("--option", "options", multiple=True, metavar="KEY=VALUE",
+              help="Backend-specific option (openfast: exe=PATH, run_dir=DIR, timeout=S).")
 def modes_cmd(backend_name: str, case: str, deck: str | None, spec_path: str | None,
-              json_path: str | None) -> None:
-    """Linearize about the case's state with zero deflections and print each mode (Hz, % damping)."""
+              json_path: str | None, options: tuple[str, ...]) -> None:
+    """Linearize about the case's state with zero deflections and print each mode (Hz, % damping).
+
+    The structure alone (no aerodynamics, no generator torque) with the case's DOFs, rotor speed, azimuth,
+    pitch and yaw; --backend openfast runs OpenFAST's own linearization (its .lin file).
+    """
+    import inspect
     import json
 
     from harness.atomicio import atomic_write
@@ -66,8 +73,11 @@ def modes_cmd(backend_name: str, case: str, deck: str | None, spec_path: str | N
     backend = get_backend(backend_name)
     if backend.modes is None:
         raise KanewtError(f"backend {backend_name} does not provide a linearization")
+    extra = parse_key_values(options)
+    if extra and "options" not in inspect.signature(backend.modes).parameters:
+        raise KanewtError(f"backend {backend_name}'s linearization takes no options; found {', '.join(extra)}")
     spec_, case_ = resolve_inputs(case, deck, spec_path)
-    found = backend.modes(spec_, case_)
+    found = backend.modes(spec_, case_, options=extra) if extra else backend.modes(spec_, case_)
     click.echo(f"{'mode':>4} {'freq (Hz)':>10} {'damping (%)':>12}  dominant DOF")
     for k, m in enumerate(found, start=1):
         click.echo(f"{k:>4} {m.frequency_hz:>10.4f} {100 * m.damping_ratio:>12.3f}  {m.dominant_dof}")
