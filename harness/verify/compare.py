@@ -402,7 +402,8 @@ def comparison_document(comparisons: Sequence[Comparison], ref: Result, case: st
         counts[o.status] = counts.get(o.status, 0) + 1
     doc = {"format": COMPARE_FORMAT, "case": case,
            "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-           "reference": {k: ref.metadata.get(k) for k in ("backend", "case", "description", "source_sha256")},
+           "reference": {k: ref.metadata.get(k) for k in ("backend", "case", "description", "source_sha256",
+                                                          "reference_source", "openfast_version", "deck_sha256")},
            "counts": counts, "comparisons": [c.to_dict() for c in comparisons],
            "drift": [o.to_dict() for o in drift]}
     return jsonable(doc)

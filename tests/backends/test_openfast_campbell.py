@@ -100,7 +100,7 @@ def test_stored_6rpm_point_reproduces_freq_txt_to_its_digits() -> None:
 def test_forced_linearization_is_refused(tmp_path: Path) -> None:
     (tmp_path / f"{ofc.ROOT}.1.lin").write_text("")
     with pytest.raises(SimulationError, match="no periodic operating point at 6 rpm"):
-        ofc._read_series(tmp_path, 6.0, 36, ["[WARNING] Steady state not found before end of simulation."])
+        ofc._read_series(tmp_path, 36, "at 6 rpm", ["[WARNING] Steady state not found before end of simulation."])
 
 
 def test_bad_options_are_refused() -> None:
