@@ -205,3 +205,35 @@ def test_live_openfast_modes_equal_kane_native_modes(case_name: str, monkeypatch
         assert b.frequency_hz == pytest.approx(a.frequency_hz, rel=1e-4)
         assert b.damping_ratio == pytest.approx(a.damping_ratio, abs=2.5e-6)
         assert b.dominant_dof == a.dominant_dof
+
+
+def test_report_finds_a_user_reference_of_a_case_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``kanewt report --case FILE --refs DIR``: the case's reference comes from the user folder (no simulation
+    here: ``--no-run`` on an empty store); without ``--refs`` it is not found and the message says how to make it."""
+    doc = get_case("free_decay_parked").to_dict()
+    doc["name"] = "parked_copy"
+    path = tmp_path / "parked_copy.json"
+    path.write_text(json.dumps(doc))
+    data = load_package_reference("free_decay_parked").window(0.0, 5.0)
+    store_reference(data, doc, default_spec().name, spec_hash(default_spec()), tmp_path / "refs")
+    args = ["report", "--case", str(path), "--backends", "kane_native", "--no-run", "--store", str(tmp_path / "s"),
+            "--out", str(tmp_path / "rep")]
+    assert main([*args, "--refs", str(tmp_path / "refs")]) == 0
+    capsys.readouterr()
+    metrics = json.loads((tmp_path / "rep" / "parked_copy" / "metrics.json").read_text())
+    assert metrics["entries"] == [{"backend": "kane_native", "status": "missing",
+                                   "message": "not in the results store (run without --no-run)"}]
+    assert metrics["compare"]["reference"]["reference_source"].startswith("user reference parked_copy")
+    assert main(args) == 2
+    assert "kanewt reference make --case parked_copy" in one_line_error(capsys)
+
+
+def test_nightly_says_how_to_make_a_missing_reference(tmp_path: Path) -> None:
+    from harness.run.nightly_refs import NightlyReferences
+    from harness.run.store import make_task
+
+    case = read_case(case_file(tmp_path))
+    refs = NightlyReferences(tmp_path / "refs", default_spec())
+    ref, why = refs.reference_of(make_task("kane_native", case, default_spec()))
+    assert ref is None and "no OpenFAST reference for case 'rated_10ms_short'" in why
+    assert "kanewt reference make --case rated_10ms_short" in why
