@@ -200,11 +200,22 @@ def test_compare_runs_a_backend_on_the_spec_given(test_backend: str, tmp_path: P
                                                   monkeypatch: pytest.MonkeyPatch,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
     """``kanewt compare BACKEND --spec FOLDER`` simulates the turbine of FOLDER (like ``simulate``), not the
-    embedded one."""
+    embedded one, and compares it with a reference made for that turbine (here a user reference holding the
+    package data under FOLDER's spec hash); the embedded turbine's reference is refused for it."""
+    from harness.results.library import store_reference
+    from harness.results.reference import load_reference
+    from harness.spec.files import read_spec
+
     folder = tmp_path / "t"
     assert main(["spec", "write", str(folder)]) == 0
     toml = folder / "turbine.toml"
     toml.write_text(toml.read_text().replace("TowerHt = 87.6 ", "TowerHt = 87.7 ", 1))
+    monkeypatch.delenv("KANEWT_REFS", raising=False)
+    capsys.readouterr()
+    assert main(["compare", test_backend, "--case", "rigid_rated_aero", "--spec", str(folder)]) == 2
+    assert "is for turbine" in one_line_error(capsys)
+    store_reference(load_reference("rigid_rated_aero").window(0.0, 1.0).select(["Azimuth"]),
+                    get_case("rigid_rated_aero").to_dict(), "modified", spec_hash(read_spec(folder)), tmp_path / "refs")
     seen: list[str] = []
     original = registry.get_backend(test_backend).simulate
 
@@ -215,7 +226,8 @@ def test_compare_runs_a_backend_on_the_spec_given(test_backend: str, tmp_path: P
     monkeypatch.setattr(registry, "_collect", lambda: ({test_backend: Backend(
         name=test_backend, description="recording", simulate=recording, version=lambda: "test-1")}, {}))
     rc = main(["compare", test_backend, "--case", "rigid_rated_aero", "--spec", str(folder), "--channels",
-               "Azimuth", "--tmax", "1.0", "--quiet", "--json", str(tmp_path / "c.json")])
+               "Azimuth", "--tmax", "1.0", "--quiet", "--json", str(tmp_path / "c.json"),
+               "--refs", str(tmp_path / "refs")])
     capsys.readouterr()
     assert rc in (0, 1)
     assert len(seen) == 1 and seen[0] != spec_hash(default_spec())
