@@ -3,7 +3,7 @@
 Commands: ``spec``, ``cases`` (:mod:`.spec`); ``backends``, ``simulate``, ``modes`` (:mod:`.simulate`);
 ``compare``, ``report``, ``nightly``, ``bench`` (:mod:`.verify`); ``campbell`` (:mod:`.campbell`); ``study loss``,
 ``study derive`` and the alias ``derive`` (:mod:`.study`, contributed by :mod:`harness.studies`);
-``reference convert`` (:mod:`.reference`).
+``reference make``, ``reference list`` and ``reference convert`` (:mod:`.reference`).
 
 Exit codes: 0 success, 1 a comparison or gate failed, 2 bad input (one-line message, no traceback).
 ``python -m harness.cli`` is the same program.
