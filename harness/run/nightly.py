@@ -342,14 +342,14 @@ def _rebuild_reports(states: Sequence[TaskState], store: ResultStore, reports_di
             best[k] = st
     reports = []
     for case in sorted({c for c, _ in best}):
-        chosen = [(backend, st) for (c, backend), st in sorted(best.items()) if c == case]
-        ref = next((r for r, _ in (refs.reference_of(st.task) for _, st in chosen) if r is not None), None)
+        chosen = [(backend, st, *refs.reference_of(st.task)) for (c, backend), st in sorted(best.items()) if c == case]
+        ref = next((r for _, _, r, _ in chosen if r is not None), None)
         if ref is None:
             continue
         entries = []
-        for backend, st in chosen:
+        for backend, st, own_ref, why in chosen:
             rec = st.record or {}
-            if refs.reference_of(st.task) == (None, ""):
+            if own_ref is None and not why:
                 continue  # the run that is this case's reference
             if rec.get("status") == "ok":
                 entries.append(Entry(backend, store.load(st.task.key), "ok", "", rec))
