@@ -15,6 +15,10 @@ the overlap; :func:`harness.verify.metrics.align`), computes per channel and win
   damped-sinusoid fit, method (b), is kept as ``decay_zeta_fit``): ``decay_freq_rel_error`` and
   ``decay_zeta_error = zeta - zeta_ref`` (fraction of critical);
 * the Welch PSD of both signals (:func:`harness.verify.spectra.welch_psd`, JSON only),
+* damage-equivalent loads of the tower-base, blade-root and shaft moments (:mod:`harness.verify.fatigue`:
+  rainflow counting, Wöhler exponents 4 / 10, 1 Hz equivalent cycles) with
+  ``del_rel_error = (DEL - DEL_ref) / DEL_ref``: an informational table (:attr:`Comparison.fatigue`, one
+  ``info`` outcome per channel) and a metric a tolerance check may gate,
 
 and evaluates every check the tolerance file (:mod:`harness.verify.tolerances`) declares for the backend and case.
 Golden metrics (``reference/golden/``, :mod:`harness.verify.golden`) pin the values of those checks so a
@@ -36,6 +40,7 @@ from harness.errors import KanewtError
 from harness.results import Result
 from harness.verify.channel_metrics import channel_metrics
 from harness.verify.decay import damping_from_decay
+from harness.verify.fatigue import del_metrics, del_table
 from harness.verify.metrics import align
 from harness.verify.spectra import spectral_peaks, welch_psd
 from harness.verify.tolerances import CaseTolerances, Check, Tolerances, load_tolerances, window_label
@@ -65,6 +70,8 @@ PSD_FMAX = 3.0
 #: Informational metrics listed for every report channel (no tolerance attached).
 INFO_METRICS = ("nrmse", "max_abs_error", "mean_error", "std_error", "correlation", "dominant_peak_rel_error")
 DECAY_METRICS = ("decay_freq_rel_error", "decay_zeta_error")
+#: Metrics computed only when a check asks for them (or for the DEL table).
+FATIGUE_METRICS = ("del_rel_error",)
 COMPARE_FORMAT = "kanewt-compare-1"
 #: Metadata keys of a result copied into comparison documents and reports.
 PROVENANCE_KEYS = ("backend", "backend_version", "case", "spec_hash", "spec_name", "kanewt_version",
@@ -154,10 +161,11 @@ def _decay(t: np.ndarray, x: np.ndarray, r: np.ndarray, f0: float, dt: float) ->
 
 
 def window_metrics(result: Result, ref: Result, channel: str, t0: float, t1: float, *,
-                   decay: bool = False, psd: bool = False) -> dict[str, Any]:
+                   decay: bool = False, psd: bool = False, fatigue: bool = False) -> dict[str, Any]:
     """Every metric of ``channel`` over ``[t0, t1]`` s (see the module docstring); JSON-able.
 
-    ``decay`` adds the free-decay frequency/damping estimates, ``psd`` the Welch PSD (``f <= PSD_FMAX``).
+    ``decay`` adds the free-decay frequency/damping estimates, ``psd`` the Welch PSD (``f <= PSD_FMAX``),
+    ``fatigue`` the damage-equivalent loads (:func:`harness.verify.fatigue.del_metrics`).
     """
     m = channel_metrics(result, ref, channel, window=(t0, t1))
     a, b = align([result, ref], [channel])
@@ -176,6 +184,8 @@ def window_metrics(result: Result, ref: Result, channel: str, t0: float, t1: flo
     if decay:
         f0 = m["peaks"][0]["ref_freq_hz"] if m["peaks"] else math.nan
         m.update(_decay(a.time, x, r, f0, dt) if enough else {"decay_note": "too few samples"})
+    if fatigue:
+        m.update(del_metrics(x, r, a.time, channel))
     if psd and enough:
         f, px = welch_psd(x, dt)
         _, pr = welch_psd(r, dt)
@@ -230,6 +240,8 @@ class Comparison:
     window: tuple[float, float]
     metrics: dict[str, dict[str, dict[str, Any]]]
     outcomes: list[Outcome] = field(default_factory=list)
+    #: Damage-equivalent loads over ``window`` (:func:`harness.verify.fatigue.del_table` rows).
+    fatigue: list[dict[str, Any]] = field(default_factory=list)
 
     @property
     def checks(self) -> list[Outcome]:
@@ -248,7 +260,8 @@ class Comparison:
     def to_dict(self) -> dict[str, Any]:
         return {"backend": self.backend, "case": self.case, "provenance": self.provenance,
                 "record_s": list(self.record), "window_s": list(self.window), "counts": self.counts(),
-                "outcomes": [o.to_dict() for o in self.outcomes], "metrics": self.metrics}
+                "outcomes": [o.to_dict() for o in self.outcomes], "metrics": self.metrics,
+                "fatigue": self.fatigue}
 
 
 def _provenance(result: Result) -> dict[str, Any]:
@@ -310,12 +323,14 @@ def compare(result: Result, ref: Result, *, case: str, backend: str | None = Non
     decay = ct.kind == "free_decay"  # decay metrics for the informational channels
     cache: dict[tuple[str, str], dict[str, Any]] = {}
 
-    def metrics_of(ch: str, t0: float, t1: float, with_psd: bool = False, with_decay: bool = False
-                   ) -> dict[str, Any]:
+    def metrics_of(ch: str, t0: float, t1: float, with_psd: bool = False, with_decay: bool = False,
+                   with_del: bool = False) -> dict[str, Any]:
         key = (ch, window_label(t0, t1))
         m = cache.get(key)
-        if m is None or (with_decay and "decay_zeta" not in m) or (with_psd and "psd" not in m):
-            cache[key] = m = window_metrics(result, ref, ch, t0, t1, decay=with_decay, psd=with_psd)
+        if (m is None or (with_decay and "decay_zeta" not in m) or (with_psd and "psd" not in m)
+                or (with_del and "del_rel_error" not in m)):
+            cache[key] = m = window_metrics(result, ref, ch, t0, t1, decay=with_decay, psd=with_psd,
+                                            fatigue=with_del)
         return m
 
     outcomes: list[Outcome] = []
@@ -327,11 +342,15 @@ def compare(result: Result, ref: Result, *, case: str, backend: str | None = Non
     checked = _evaluate_checks(ct.checks_for(name), result, ref, name, case, (start, end), metrics_of,
                                restrict=set(channels) if channels else None,
                                only_window=(w0, w1) if window is not None else None)
+    fatigue = del_table(result, ref, window=(w0, w1))
+    for row in fatigue:
+        outcomes.append(Outcome(name, case, row["channel"], "del_rel_error", window_label(w0, w1),
+                                float(row["del_rel_error"]), "-", "info", f"m = {row['wohler_m']:g}"))
     metrics: dict[str, dict[str, dict[str, Any]]] = {}
     for (ch, label), m in cache.items():
         metrics.setdefault(label, {})[ch] = m
     return Comparison(backend=name, case=case, provenance=_provenance(result), record=(start, end),
-                      window=(w0, w1), metrics=metrics, outcomes=checked + outcomes)
+                      window=(w0, w1), metrics=metrics, outcomes=checked + outcomes, fatigue=fatigue)
 
 
 def _evaluate_checks(checks: Sequence[Check], result: Result, ref: Result, backend: str, case: str,
@@ -367,9 +386,10 @@ def _evaluate_checks(checks: Sequence[Check], result: Result, ref: Result, backe
             if result.units[ch] != ref.units[ch]:
                 raise CompareError(f"cannot compare: units of {ch} differ: {result.units[ch]} in the result "
                                    f"vs {ref.units[ch]} in the reference")
-            m = metrics_of(ch, t0, t1, with_decay=chk.metric.startswith("decay_"))
+            m = metrics_of(ch, t0, t1, with_decay=chk.metric.startswith("decay_"),
+                           with_del=chk.metric in FATIGUE_METRICS)
             value = float(m[chk.metric])
-            note = chk.note or (m.get("decay_note", "") if chk.metric.startswith("decay_") else "")
+            note = chk.note or m.get("decay_note" if chk.metric.startswith("decay_") else "del_note", "")
             if not math.isfinite(value) and not note:
                 note = "metric not computable"
             out.append(Outcome(backend, case, ch, chk.metric, label, value, chk.bound_text,

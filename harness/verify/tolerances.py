@@ -50,12 +50,15 @@ FORMAT = "kanewt-tolerances-1"
 
 #: Metric names a check may use (computed by :mod:`harness.verify.compare`).
 METRICS = ("nrmse", "rms_error", "max_abs_error", "mean_error", "std_error", "correlation", "mean_rel_error",
-           "dominant_peak_rel_error", "peak_freq_rel_error", "decay_freq_rel_error", "decay_zeta_error")
+           "dominant_peak_rel_error", "peak_freq_rel_error", "decay_freq_rel_error", "decay_zeta_error",
+           "del_rel_error")
 
 #: Metrics for which a bound is a lower bound (``min = ...``).
 HIGHER_IS_BETTER = ("correlation",)
 
-_CASE_KINDS = ("free_decay", "operating")
+#: Case kinds: ``free_decay`` adds the decay metrics; ``turbulent`` makes the report show Welch PSDs and the
+#: DEL table (as does a case whose ``[wind] type`` is ``"turbsim"``); ``operating`` is the default.
+_CASE_KINDS = ("free_decay", "operating", "turbulent")
 _CHECK_KEYS = ("backends", "channels", "exclude", "min_ref_range", "metric", "tol", "min", "window", "note")
 _CASE_KEYS = ("kind", "ci_tmax", "spectrum_window", "checksets", "check")
 
