@@ -1,21 +1,21 @@
-"""Building the per-case reports (``reports/<case>/index.html``, ``summary.md``, ``metrics.json``) and the
-index page linking every case.
+"""Building the per-case reports (``reports/<case>/index.html``, ``summary.md``, ``metrics.json``).
 
 A case report shows, for each paper channel (``[paper]`` in ``reference/tolerances.toml``: OoPDefl1,
 IPDefl1, TTDspFA, TTDspSS, NacYaw, LSSTipVxa), the time history of every backend over the OpenFAST
-reference and the amplitude spectra (one row per channel, time left, spectrum right: the layout of the
-paper's Figs 6-11); the metrics table coloured by pass/fail (:mod:`harness.verify.compare`), drift against the
-golden metrics, free-decay frequency and damping, runtimes against OpenFAST's stored wall time and the
-latest benchmark run, the symbolic derivation cost, the loss-of-dynamics comparison when its results
-exist, and the provenance of every result. Everything is embedded: the page has no external resources.
+reference and its spectra (one row per channel, time left, spectrum right: the layout of the paper's
+Figs 6-11; Welch PSDs for turbulent records, plus the controller channels, the wind-step response and the
+damage-equivalent loads where a case has them: :mod:`harness.report.unsteady`); the metrics table coloured by
+pass/fail (:mod:`harness.verify.compare`), drift against the golden metrics, free-decay frequency and damping,
+runtimes against OpenFAST's stored wall time and the latest benchmark run, the symbolic derivation cost,
+the loss-of-dynamics comparison when its results exist, and the provenance of every result. Everything is
+embedded: the page has no external resources. The index page is :mod:`harness.report.index`.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,7 +23,7 @@ from typing import Any
 from harness.atomicio import atomic_write
 from harness.paths import REFERENCE_DIR
 from harness.report import html as H
-from harness.report.figures import channel_row
+from harness.report.index import REPORT_FORMAT, build_index, git_commit, now_utc, read_case_summary, summary_md
 from harness.report.sections import (
     derivation_cost_html,
     load_derivation_cost,
@@ -31,6 +31,7 @@ from harness.report.sections import (
     loss_of_dynamics_html,
     runtime_html,
 )
+from harness.report.unsteady import CaseFeatures, case_features, fatigue_html, figures_html, settings_of, step_html
 from harness.results import Result, kanewt_version
 from harness.results.reference import load_reference
 from harness.verify.compare import (
@@ -44,8 +45,6 @@ from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["REPORT_FORMAT", "Entry", "CaseReport", "build_case_report", "build_index", "read_case_summary"]
-
-REPORT_FORMAT = "kanewt-report-1"
 
 
 @dataclass
@@ -77,16 +76,6 @@ class CaseReport:
     def failed(self) -> bool:
         return self.counts.get("fail", 0) > 0 or self.drift_counts.get("fail", 0) > 0 or any(
             e["status"] == "failed" for e in self.entries)
-
-
-def _now() -> str:
-    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
-
-
-def _git_commit() -> str:
-    from harness.run.runner import git_commit
-
-    return git_commit()
 
 
 def _tmax(result: Result) -> float:
@@ -123,32 +112,6 @@ def _summary_html(entries: Sequence[Entry], comps: dict[str, Comparison],
         classes.append("fail" if failed else ("pass" if status == "ok" else "skip"))
     return H.table(["backend", "run", "checks passed", "failed", "skipped", "drift vs golden", "record",
                     "note"], rows, classes)
-
-
-def _figures_html(case: str, ref: Result, entries: Sequence[Entry], tol: Tolerances) -> str:
-    ct = tol.case(case)
-    results = [(e.backend, e.result) for e in entries if e.result is not None]
-    end = max((float(r.time[-1]) for _, r in results), default=float(ref.time[-1]))
-    end = min(end, float(ref.time[-1]))
-    resolved = ct.spectrum_window.resolve(float(ref.time[0]), end)
-    note = ""
-    if isinstance(resolved, str):
-        note = f" (spectrum window {ct.spectrum_window} does not fit the record: whole record used)"
-        resolved = (float(ref.time[0]), end)
-    parts = []
-    for ch in tol.paper_channels:
-        if ch not in ref.channels:
-            parts.append(f'<p class="note">{H.esc(ch)}: not in the reference.</p>')
-            continue
-        shown = [(b, r) for b, r in results if ch in r.channels and r.units.get(ch) == ref.units[ch]]
-        lacking = [b for b, r in results if (b, r) not in shown]
-        cap = (f"{ch} {ref.units[ch]}: time history (left) and amplitude spectrum "
-               f"{resolved[0]:g}-{resolved[1]:g} s, mean removed (right){note}.")
-        if lacking:
-            cap += f" Not shown (channel missing or in other units): {', '.join(lacking)}."
-        parts.append(f'<h3 id="fig-{H.esc(ch)}">{H.esc(ch)}</h3>')
-        parts.append(H.img(channel_row(ch, ref, shown, resolved), f"{ch} time history and spectrum", cap))
-    return "".join(parts)
 
 
 def _checks_html(comps: dict[str, Comparison], drift: dict[str, list[Outcome] | str]) -> str:
@@ -248,23 +211,13 @@ def _provenance_html(ref: Result, entries: Sequence[Entry], comps: dict[str, Com
 
 
 # ============================================================================ main entry points
-def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
-                      tolerances: Tolerances | None = None, ref: Result | None = None,
-                      golden_folder: Path | None = None,
-                      echo: Callable[[str], None] | None = None) -> CaseReport:
-    """Write ``out_root/<case>/{index.html, summary.md, metrics.json}`` for ``entries`` on ``case``.
-
-    Side inputs are read from ``out_root``: ``derivation_cost.json``, ``loss_of_dynamics.json`` and
-    ``bench/bench-*.json``.
-    """
-    tol = tolerances or load_tolerances()
-    ref = ref if ref is not None else load_reference(case)
-    folder = out_root / case
-    folder.mkdir(parents=True, exist_ok=True)
+def _compare_entries(case: str, entries: Sequence[Entry], ref: Result, tol: Tolerances, info: Sequence[str],
+                     golden_folder: Path | None
+                     ) -> tuple[dict[str, Comparison], dict[str, list[Outcome] | str], dict[str, str]]:
+    """Compare every entry with a result; drift against the golden metrics; errors by backend."""
     comps: dict[str, Comparison] = {}
     drift: dict[str, list[Outcome] | str] = {}
     errors: dict[str, str] = {}
-    info = [c for c in tol.paper_channels if c in ref.channels]
     for e in entries:
         if e.result is None:
             continue
@@ -275,28 +228,32 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
             errors[e.backend] = str(exc)
             continue
         drift[e.backend] = drift_outcomes(comps[e.backend], e.result, tol, golden_folder)
-    counts = _counts([o for c in comps.values() for o in c.checks])
-    d_counts = _counts([o for d in drift.values() if isinstance(d, list) for o in d])
-    runs = [{"backend": b, "wall_time_s": c.provenance.get("wall_time_s"),
-             "tmax": _tmax(next(e.result for e in entries if e.backend == b and e.result is not None))}
-            for b, c in comps.items()]
+    return comps, drift, errors
 
+
+def _body(case: str, entries: Sequence[Entry], ref: Result, tol: Tolerances, features: CaseFeatures,
+          comps: dict[str, Comparison], drift: dict[str, list[Outcome] | str], errors: dict[str, str],
+          runs: Sequence[dict[str, Any]], out_root: Path) -> tuple[str, list[tuple[str, str]]]:
+    """The page body (every section) and its navigation links."""
+    results = [(e.backend, e.result) for e in entries if e.result is not None]
+    body = H.section("summary", "Summary", _summary_html(entries, comps, drift, errors))
+    body += H.section("figures", "Time histories and spectra", figures_html(case, ref, results, tol, features))
+    nav = [("summary", "Summary"), ("figures", "Figures")]
+    if features.uniform_wind:
+        body += H.section("step", "Wind-step response", step_html(ref, results))
+        nav.append(("step", "Step response"))
+    if features.shows_fatigue:
+        body += H.section("fatigue", "Damage-equivalent loads", fatigue_html(comps))
+        nav.append(("fatigue", "DEL"))
+    body += H.section("metrics", "Metrics and tolerances", _checks_html(comps, drift) + _info_html(comps))
+    nav.append(("metrics", "Metrics"))
+    if features.free_decay:
+        body += H.section("modal", "Free-decay frequency and damping", _decay_html(comps))
+        nav.append(("modal", "Frequency and damping"))
     cost_path = out_root / "derivation_cost.json"
     if not cost_path.is_file():  # the measured table stored with the project (backends/lagrange_symbolic/cost.py)
         cost_path = REFERENCE_DIR / "derivation" / "derivation_cost.json"
     lod_path = out_root / "loss_of_dynamics.json"
-    overall = "fail" if counts["fail"] or d_counts["fail"] or errors else ("pass" if comps else "skip")
-    head = (f"<p>{H.badge(overall, overall.upper())} {counts['pass']} checks passed, "
-            f"{counts['fail']} failed, {counts['skip']} skipped; drift {d_counts['pass']} passed, "
-            f"{d_counts['fail']} failed. Generated {H.esc(_now())} by kanewt {H.esc(kanewt_version())} "
-            f"(commit {H.esc(_git_commit())}); tolerances: {H.esc(Path(tol.path).name)}.</p>")
-    body = head + H.section("summary", "Summary", _summary_html(entries, comps, drift, errors))
-    body += H.section("figures", "Time histories and spectra", _figures_html(case, ref, entries, tol))
-    body += H.section("metrics", "Metrics and tolerances", _checks_html(comps, drift) + _info_html(comps))
-    nav = [("summary", "Summary"), ("figures", "Figures"), ("metrics", "Metrics")]
-    if tol.case(case).kind == "free_decay":
-        body += H.section("modal", "Free-decay frequency and damping", _decay_html(comps))
-        nav.append(("modal", "Frequency and damping"))
     body += H.section("runtime", "Runtime", runtime_html(case, runs, tol, out_root / "bench"))
     body += H.section("derivation", "Derivation cost",
                       derivation_cost_html(load_derivation_cost(cost_path), cost_path))
@@ -305,99 +262,56 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
     body += H.section("provenance", "Provenance", _provenance_html(ref, entries, comps))
     nav += [("runtime", "Runtime"), ("derivation", "Derivation cost"), ("loss", "Loss of dynamics"),
             ("provenance", "Provenance")]
+    return body, nav
+
+
+def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
+                      tolerances: Tolerances | None = None, ref: Result | None = None,
+                      golden_folder: Path | None = None, settings: Mapping[str, Any] | None = None,
+                      echo: Callable[[str], None] | None = None) -> CaseReport:
+    """Write ``out_root/<case>/{index.html, summary.md, metrics.json}`` for ``entries`` on ``case``.
+
+    ``settings`` is the case in file form (:meth:`harness.spec.cases.Case.to_dict`; default: a result's
+    ``case_settings`` or the reference's ``case.json``): its ``[wind] type`` and ``[control]`` select the
+    turbulence, controller and wind-step sections (:func:`harness.report.unsteady.case_features`).
+    Side inputs are read from ``out_root``: ``derivation_cost.json``, ``loss_of_dynamics.json`` and
+    ``bench/bench-*.json``.
+    """
+    tol = tolerances or load_tolerances()
+    ref = ref if ref is not None else load_reference(case)
+    folder = out_root / case
+    folder.mkdir(parents=True, exist_ok=True)
+    features = case_features(tol.case(case).kind,
+                             settings_of(ref, [e.result for e in entries if e.result is not None], settings))
+    info = [c for c in features.info_channels(tol.paper_channels) if c in ref.channels]
+    comps, drift, errors = _compare_entries(case, entries, ref, tol, info, golden_folder)
+    counts = _counts([o for c in comps.values() for o in c.checks])
+    d_counts = _counts([o for d in drift.values() if isinstance(d, list) for o in d])
+    runs = [{"backend": b, "wall_time_s": c.provenance.get("wall_time_s"),
+             "tmax": _tmax(next(e.result for e in entries if e.backend == b and e.result is not None))}
+            for b, c in comps.items()]
+    overall = "fail" if counts["fail"] or d_counts["fail"] or errors else ("pass" if comps else "skip")
+    head = (f"<p>{H.badge(overall, overall.upper())} {counts['pass']} checks passed, "
+            f"{counts['fail']} failed, {counts['skip']} skipped; drift {d_counts['pass']} passed, "
+            f"{d_counts['fail']} failed. Generated {H.esc(now_utc())} by kanewt {H.esc(kanewt_version())} "
+            f"(commit {H.esc(git_commit())}); tolerances: {H.esc(Path(tol.path).name)}.</p>")
+    body, nav = _body(case, entries, ref, tol, features, comps, drift, errors, runs, out_root)
     with atomic_write(folder / "index.html") as fh:
-        fh.write(H.page(f"kanewt report: {case}", body, nav))
+        fh.write(H.page(f"kanewt report: {case}", head + body, nav))
 
     entry_docs = [{"backend": e.backend, "status": "failed" if e.backend in errors else e.status,
                    "message": errors.get(e.backend) or e.message} for e in entries]
     all_drift = [o for d in drift.values() if isinstance(d, list) for o in d]
-    doc = {"format": REPORT_FORMAT, "case": case, "generated": _now(), "kanewt_version": kanewt_version(),
-           "git_commit": _git_commit(), "tolerances": tol.path, "counts": counts, "drift_counts": d_counts,
+    doc = {"format": REPORT_FORMAT, "case": case, "generated": now_utc(), "kanewt_version": kanewt_version(),
+           "git_commit": git_commit(), "tolerances": tol.path, "counts": counts, "drift_counts": d_counts,
            "entries": entry_docs, "runtime": runs,
            "compare": comparison_document(list(comps.values()), ref, case, all_drift)}
     with atomic_write(folder / "metrics.json") as fh:
         json.dump(doc, fh, indent=1)
         fh.write("\n")
     with atomic_write(folder / "summary.md") as fh:
-        fh.write(_summary_md(case, entry_docs, comps, counts, d_counts, runs, tol))
+        fh.write(summary_md(case, entry_docs, comps, counts, d_counts, runs, tol, features.shows_fatigue))
     if echo:
         echo(f"{case}: {counts['pass']} pass, {counts['fail']} fail, {counts['skip']} skip; "
              f"wrote {folder / 'index.html'}")
     return CaseReport(case=case, folder=folder, counts=counts, drift_counts=d_counts, entries=entry_docs)
-
-
-def _md_row(cells: Sequence[Any]) -> str:
-    text = (H.fmt(c) if not isinstance(c, str) else c.replace("|", "/") for c in cells)
-    return "| " + " | ".join(text) + " |"
-
-
-def _summary_md(case: str, entries: Sequence[dict[str, Any]], comps: dict[str, Comparison],
-                counts: dict[str, int], d_counts: dict[str, int], runs: Sequence[dict[str, Any]],
-                tol: Tolerances) -> str:
-    lines = [f"# kanewt report: {case}", "",
-             f"Generated {_now()} by kanewt {kanewt_version()} (commit {_git_commit()}).", "",
-             f"Checks: {counts['pass']} passed, {counts['fail']} failed, {counts['skip']} skipped; "
-             f"drift vs golden: {d_counts['pass']} passed, {d_counts['fail']} failed.", "",
-             "| backend | run | note |", "|---|---|---|"]
-    lines += [_md_row([e["backend"], e["status"], e["message"] or ""]) for e in entries]
-    checks = [o for c in comps.values() for o in c.checks]
-    if checks:
-        lines += ["", "## Checks", "",
-                  "| backend | channel | metric | window (s) | value | tolerance | status |",
-                  "|---|---|---|---|---|---|---|"]
-        order = {"fail": 0, "pass": 1, "skip": 2}
-        for o in sorted(checks, key=lambda o: (order.get(o.status, 3), o.backend)):
-            lines.append(_md_row([o.backend, o.channel, o.metric, o.window, o.value, o.bound,
-                                  o.status.upper()]))
-    per_sim = tol.openfast_seconds_per_simulated_second(case)
-    if runs:
-        lines += ["", "## Runtime", "", "| backend | simulated (s) | wall (s) | ratio to OpenFAST |",
-                  "|---|---|---|---|"]
-        for r in runs:
-            w, t = r.get("wall_time_s"), r.get("tmax")
-            ratio = (w / t) / per_sim if per_sim and w and t else None
-            lines.append(_md_row([r["backend"], t, w, ratio]))
-    return "\n".join(lines) + "\n"
-
-
-def read_case_summary(folder: Path) -> dict[str, Any] | None:
-    """The ``metrics.json`` of a case report folder, or ``None``."""
-    p = folder / "metrics.json"
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError):
-        return None
-    return doc if doc.get("format") == REPORT_FORMAT else None
-
-
-def build_index(out_root: Path) -> Path:
-    """``out_root/index.html`` linking every case report found in ``out_root``."""
-    rows, classes = [], []
-    for folder in sorted(p for p in out_root.iterdir() if p.is_dir()):
-        doc = read_case_summary(folder)
-        if doc is None or not (folder / "index.html").is_file():
-            continue
-        c, d = doc.get("counts", {}), doc.get("drift_counts", {})
-        backends = ", ".join(f"{e['backend']} ({e['status']})" for e in doc.get("entries", []))
-        link = f'<a href="{H.esc(folder.name)}/index.html">{H.esc(folder.name)}</a>'
-        rows.append((link, backends, c.get("pass", 0), c.get("fail", 0), c.get("skip", 0), d.get("fail", 0),
-                     doc.get("generated", "")))
-        crashed = any(e["status"] == "failed" for e in doc.get("entries", []))
-        bad = c.get("fail", 0) or d.get("fail", 0) or crashed
-        ran = any(e["status"] == "ok" for e in doc.get("entries", []))
-        classes.append("fail" if bad else ("pass" if ran else "skip"))
-    head = "".join(f"<th>{h}</th>" for h in ("case", "backends", "checks passed", "failed", "skipped",
-                                              "drift failures", "generated"))
-    body_rows = "".join(
-        f'<tr class="{cls}"><td>{r[0]}</td><td>{H.esc(r[1])}</td>' +
-        "".join(f'<td class="num">{H.esc(v)}</td>' for v in r[2:6]) + f"<td>{H.esc(r[6])}</td></tr>"
-        for r, cls in zip(rows, classes, strict=True))
-    body = (f"<p>Generated {H.esc(_now())} by kanewt {H.esc(kanewt_version())} "
-            f"(commit {H.esc(_git_commit())}).</p>"
-            f"<table><thead><tr>{head}</tr></thead><tbody>{body_rows}</tbody></table>")
-    if not rows:
-        body += '<p class="note">No case reports yet (kanewt report --case NAME).</p>'
-    path = out_root / "index.html"
-    with atomic_write(path) as fh:
-        fh.write(H.page("kanewt reports", body))
-    return path

@@ -59,7 +59,8 @@ def report_cases(cases: Sequence[str], backends: Sequence[str], out_root: Path, 
         if tmax is not None:
             case = case.with_sim(tmax=tmax)
         entries = collect_entries(case, backends, store, spec, spec_path=spec_path, run=run, echo=echo)
-        reports.append(build_case_report(case.name, entries, out_root, tolerances=tol, echo=echo))
+        reports.append(build_case_report(case.name, entries, out_root, tolerances=tol,
+                                         settings=case.to_dict(), echo=echo))
     if index:
         path = build_index(out_root)
         if echo:
