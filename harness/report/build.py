@@ -251,7 +251,7 @@ def _body(case: str, entries: Sequence[Entry], ref: Result, tol: Tolerances, fea
         body += H.section("modal", "Free-decay frequency and damping", _decay_html(comps))
         nav.append(("modal", "Frequency and damping"))
     cost_path = out_root / "derivation_cost.json"
-    if not cost_path.is_file():  # the measured table stored with the project (backends/lagrange_symbolic/cost.py)
+    if not cost_path.is_file():  # the measured table stored with the project (harness.studies.derivation_cost)
         cost_path = REFERENCE_DIR / "derivation" / "derivation_cost.json"
     lod_path = out_root / "loss_of_dynamics.json"
     body += H.section("runtime", "Runtime", runtime_html(case, runs, tol, out_root / "bench"))
