@@ -79,6 +79,7 @@ def test_turbulent_case_shows_psds_and_the_del_table(tmp_path: Path) -> None:
     f1p = float(np.mean(ref["RotSpeed"])) / 60.0
     assert 0.12 < f1p < 0.2  # 8 m/s, region 2: about 9.5 rpm
     assert f"1P = {f1p:.3g} Hz" in html
+    assert "resolution 0.0488 Hz" in html  # 2048-sample segments of the 10,001 samples at 0.01 s
     assert {"fatigue", "metrics"} <= page.ids and "step" not in page.ids
     rows = fatigue_rows(doc)
     assert {ch for b, ch in rows if b == "kane_native"} == set(DEL_CHANNELS)

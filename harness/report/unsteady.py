@@ -35,6 +35,7 @@ from harness.report.figures import PSD_FMAX, channel_row, step_response_figure
 from harness.results import Result
 from harness.verify.channel_metrics import channel_metrics
 from harness.verify.compare import Comparison
+from harness.verify.spectra import welch_psd
 from harness.verify.tolerances import Tolerances, Window
 
 __all__ = ["CONTROLLER_CHANNELS", "STEP_CHANNELS", "STEP_BEFORE_S", "STEP_AFTER_S", "CaseFeatures",
@@ -137,6 +138,15 @@ def _spectrum_window(ref: Result, results: Sequence[tuple[str, Result]], window:
     return resolved, ""
 
 
+def _psd_resolution(ref: Result, channel: str, span: tuple[float, float]) -> float:
+    """Frequency step (Hz) of the reference's Welch PSD over ``span`` (its default segment length)."""
+    w = ref.window(*span)
+    if w.n_samples < 16:
+        return math.nan
+    f, _ = welch_psd(w[channel], w.dt)
+    return float(f[1] - f[0])
+
+
 def _rows(channels: Sequence[str], ref: Result, results: Sequence[tuple[str, Result]],
           span: tuple[float, float], note: str, psd_rotor: float | None, psd: bool) -> str:
     parts = []
@@ -148,8 +158,9 @@ def _rows(channels: Sequence[str], ref: Result, results: Sequence[tuple[str, Res
         lacking = [b for b, r in results if (b, r) not in shown]
         if psd:
             p1 = f"1P = {psd_rotor:.3g} Hz, " if psd_rotor else ""
-            spec = (f"Welch PSD {span[0]:g}-{span[1]:g} s (Hann window, 50 % overlap; log-log up to "
-                    f"{PSD_FMAX:g} Hz, {p1}dotted lines at 1P and 3P)")
+            spec = (f"Welch PSD {span[0]:g}-{span[1]:g} s (Hann window, 50 % overlap, resolution "
+                    f"{_psd_resolution(ref, ch, span):.3g} Hz; log-log up to {PSD_FMAX:g} Hz, {p1}dotted lines "
+                    "at 1P and 3P)")
         else:
             spec = f"amplitude spectrum {span[0]:g}-{span[1]:g} s, mean removed"
         cap = f"{ch} {ref.units[ch]}: time history (left) and {spec} (right){note}."
