@@ -237,9 +237,9 @@ def _outputs(d: DeckFile, n_blade_nodes: int, n_tower_nodes: int) -> dict[str, A
     return {"blade_nodes": blade_nodes, "tower_nodes": tower_nodes, "channels": d.outlist()}
 
 
-def _nodal_and_advanced(d: DeckFile) -> None:
-    """The optional blade-node output section (AeroDyn ignores it when missing or ill-formed) and the
-    "advanced options" lines after it, of which ``SectAvg`` would switch sector averaging on."""
+def skip_nodal_outputs(d: DeckFile) -> None:
+    """The optional blade-node output section (``BldNd_BladesOut``, ``BldNd_BlOutNd``, an OutList): skipped;
+    AeroDyn and ElastoDyn ignore it when it is missing or ill-formed (``FailedNodal``)."""
     if d.has_next("BldNd_BladesOut"):
         start = d.pos
         try:
@@ -247,7 +247,13 @@ def _nodal_and_advanced(d: DeckFile) -> None:
             d.next_content("variable 'BldNd_BlOutNd'")
             d.outlist()
         except DeckError:
-            d.pos = start  # ill-formed: ignored, as AeroDyn does (FailedNodal)
+            d.pos = start
+
+
+def _nodal_and_advanced(d: DeckFile) -> None:
+    """The optional blade-node output section and the "advanced options" lines after it, of which
+    ``SectAvg`` would switch sector averaging on."""
+    skip_nodal_outputs(d)
     for lineno, text in d.rest():
         upper = text.upper()
         if upper.find("SECTAVG") > 0 and text.lstrip()[:1].upper() == "T":

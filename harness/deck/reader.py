@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 import harness.spec.model as m
-from harness.deck.aerodyn import read_aerodyn
+from harness.deck.aerodyn import read_aerodyn, skip_nodal_outputs
 from harness.deck.channels import extra_channels
 from harness.deck.inflowwind import read_inflowwind
 from harness.deck.lines import DeckFile, resolve, to_float, to_float_or_default, to_int
@@ -255,14 +255,7 @@ def _elastodyn_outputs(d: DeckFile, ed: dict[str, Any]) -> list[str]:
         if bad:
             raise d.error(d.pos, f"{nodes} in 1..{n_max}", str(bad))
     channels = d.outlist()
-    if d.has_next("BldNd_BladesOut"):
-        start = d.pos
-        try:
-            d.skip("BldNd_BladesOut")
-            d.next_content("variable 'BldNd_BlOutNd'")
-            d.outlist()
-        except DeckError:
-            d.pos = start
+    skip_nodal_outputs(d)
     return channels
 
 

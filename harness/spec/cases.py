@@ -56,7 +56,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -69,6 +68,7 @@ from harness.spec.case_parts import (
     Outputs,
     Wind,
     control_from_table,
+    number,
     outputs_from_table,
     wind_from_table,
 )
@@ -150,15 +150,6 @@ _TABLES = {"wind": ("type", "speed", "shear_exp", "direction_deg", "ref_height",
            "outputs": ("blade_nodes", "tower_nodes", "channels")}
 
 
-def _number(where: str, key: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise CaseError(f"{where}: '{key}' must be a finite number, found {value!r}")
-    lo, hi = _RANGES[key]
-    if not lo <= value <= hi:
-        raise CaseError(f"{where}: '{key}' = {value!r} is out of range [{lo}, {hi}]")
-    return float(value)
-
-
 def _table(where: str, doc: dict[str, Any], key: str, allowed: tuple[str, ...]) -> dict[str, Any]:
     raw = doc.get(key, {})
     if not isinstance(raw, dict):
@@ -172,7 +163,7 @@ def _table(where: str, doc: dict[str, Any], key: str, allowed: tuple[str, ...]) 
 
 def _sim(where: str, doc: dict[str, Any]) -> Sim:
     s = _table(where, doc, "sim", ("tmax", "dt", "dt_out"))
-    sim = Sim(**{k: _number(where, f"sim.{k}", v) for k, v in s.items()})
+    sim = Sim(**{k: number(where, f"sim.{k}", v, _RANGES) for k, v in s.items()})
     ratio = sim.dt_out / sim.dt
     if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
         raise CaseError(f"{where}: 'sim.dt_out' ({sim.dt_out}) must be a positive multiple of "
@@ -207,11 +198,11 @@ def case_from_dict(doc: dict[str, Any], where: str = "case", base_dir: str | Pat
             raise CaseError(f"{where}: 'dofs.{k}' must be true or false, found {v!r}")
         dofs[k] = v
     i = _table(where, doc, "initial", tuple(f.name for f in dataclasses.fields(Initial)))
-    initial = Initial(**{k: _number(where, f"initial.{k}", v) for k, v in i.items()})
+    initial = Initial(**{k: number(where, f"initial.{k}", v, _RANGES) for k, v in i.items()})
     sim = _sim(where, doc)
     control = control_from_table(where, _table(where, doc, "control", _TABLES["control"]), base, sim.dt)
     outputs = outputs_from_table(where, _table(where, doc, "outputs", _TABLES["outputs"]))
-    gravity = _number(where, "gravity", doc.get("gravity", 9.80665))
+    gravity = number(where, "gravity", doc.get("gravity", 9.80665), _RANGES)
     return Case(name=name, wind=wind, aero_enabled=aero, dofs=dofs, initial=initial, control=control, sim=sim,
                 gravity=gravity, outputs=outputs, base_dir=None if base_dir is None else base)
 
