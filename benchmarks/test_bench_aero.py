@@ -12,7 +12,8 @@ import pytest
 from harness.physics.aero.bem import bem_solve
 from harness.physics.aero.bem_reference import bem_solve_reference
 from harness.physics.aero.from_spec import rotor_aero_from_spec
-from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry
+from harness.physics.aero.rotor import RotorAero, rigid_rotor_geometry
+from harness.physics.inflow import SteadyWindField
 from harness.spec import default_spec
 
 pytestmark = [pytest.mark.benchmark]
@@ -61,21 +62,21 @@ def _state(azimuth: float):
     )
 
 
-WIND = SteadyWind(11.4)
+WIND = SteadyWindField(11.4)
 
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
 def test_bench_rotor_cold(benchmark, backend: str) -> None:
     rot = _rotor(backend)
     st = _state(30.0)
-    rot.evaluate(st, WIND)  # compile / warm caches
-    res = benchmark(rot.evaluate, st, WIND)
+    rot.evaluate(st, WIND, t=0.0)  # compile / warm caches
+    res = benchmark(rot.evaluate, st, WIND, t=0.0)
     assert res.rotor["RtAeroCp"] == pytest.approx(0.4807, abs=2e-3)
 
 
 def test_bench_rotor_time_step_warm_start(benchmark) -> None:
     rot = _rotor("numba")
-    prev = rot.evaluate(_state(30.0), WIND)
+    prev = rot.evaluate(_state(30.0), WIND, t=0.0)
     st = _state(30.726)
-    res = benchmark(rot.evaluate, st, WIND, prev.warm)
+    res = benchmark(rot.evaluate, st, WIND, prev.warm, t=0.0)
     assert res.rotor["RtAeroCp"] == pytest.approx(0.4807, abs=2e-3)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from harness.physics.aero.from_spec import rotor_aero_from_spec
-from harness.physics.aero.rotor import SteadyWind, rigid_rotor_geometry
+from harness.physics.aero.rotor import rigid_rotor_geometry
 from harness.physics.inflow import SteadyWindField, TurbSimField
 from harness.spec import default_spec
 
@@ -52,14 +52,14 @@ def test_bench_steady_57_nodes(benchmark) -> None:
     wind = SteadyWindField(11.4, shear_exp=0.2)
     benchmark.extra_info.update(ratio_group="inflow", nodes=57)
     vel = benchmark(wind.velocity, 12.3, nodes)
-    assert np.allclose(vel, SteadyWind(11.4, shear_exp=0.2).velocity(nodes))
+    assert np.allclose(vel[..., 0], 11.4 * (nodes[..., 2] / 90.0) ** 0.2) and not vel[..., 1:].any()
 
 
 def test_bench_bem_rotor_step(benchmark) -> None:
-    rotor = rotor_aero_from_spec(default_spec(), backend="numba")
-    wind = SteadyWind(11.4)
-    prev = rotor.evaluate(_state(30.0), wind)
+    rotor = rotor_aero_from_spec(default_spec())
+    wind = SteadyWindField(11.4)
+    prev = rotor.evaluate(_state(30.0), wind, t=0.0)
     state = _state(30.726)
     benchmark.extra_info.update(ratio_group="inflow", baseline=True)
-    res = benchmark(rotor.evaluate, state, wind, prev.warm)
+    res = benchmark(rotor.evaluate, state, wind, prev.warm, t=0.0)
     assert res.rotor["RtAeroCp"] == pytest.approx(0.4807, abs=2e-3)

@@ -12,7 +12,8 @@ from harness.physics.aero.bem import BEMOptions, Stations, bem_solve
 from harness.physics.aero.bem_reference import bem_solve_reference
 from harness.physics.aero.errors import AeroInputError
 from harness.physics.aero.polars import Polar, PolarSet
-from harness.physics.aero.rotor import RotorAero, SteadyWind, rigid_rotor_geometry
+from harness.physics.aero.rotor import RotorAero, rigid_rotor_geometry
+from harness.physics.inflow import SteadyWindField, WindInputError
 from harness.physics.mapping import MeshMappingError, transfer_line_loads
 
 SPAN = np.array([0.0, 5.0, 10.0, 20.0, 30.0])
@@ -55,7 +56,7 @@ def test_polar_not_covering_the_angle_of_attack_names_the_node(backend: str) -> 
     # node 4 (span 20 m) uses a table that only spans -5..15 deg; the solver visits phi up to ~90 deg
     rot = _rotor(polars=(FULL, NARROW), af=(0, 0, 0, 1, 0), backend=backend)
     with pytest.raises(AeroInputError, match=r"blade 1, node 4, span 20 m: angle of attack .* outside"):
-        rot.evaluate(_state(), SteadyWind(9.0))
+        rot.evaluate(_state(), SteadyWindField(9.0), t=0.0)
 
 
 @pytest.mark.parametrize("backend", ["numpy", "numba"])
@@ -65,7 +66,7 @@ def test_nan_velocity_names_the_node(backend: str) -> None:
     vel[2, 3, 1] = np.nan
     bad = dataclasses.replace(st, velocities=vel)
     with pytest.raises(AeroInputError, match=r"blade 3, node 4, span 20 m: velocity is not finite"):
-        _rotor(backend=backend).evaluate(bad, SteadyWind(9.0))
+        _rotor(backend=backend).evaluate(bad, SteadyWindField(9.0), t=0.0)
     # the same check at the BEM level
     sta = Stations.from_blade(SPAN, [1.0] * 5, [0.0] * 5, [0] * 5, 1.5, 3)
     vx = np.full((3, 5), 8.0)
@@ -78,15 +79,15 @@ def test_other_bad_inputs_are_reported() -> None:
     st = _state()
     rot = _rotor()
     with pytest.raises(AeroInputError, match=r"position array must have shape \(3, 5, 3\)"):
-        rot.evaluate(dataclasses.replace(st, positions=st.positions[:, :4]), SteadyWind(9.0))
+        rot.evaluate(dataclasses.replace(st, positions=st.positions[:, :4]), SteadyWindField(9.0), t=0.0)
     with pytest.raises(AeroInputError, match="shaft axis must be a finite non-zero vector"):
-        rot.evaluate(dataclasses.replace(st, shaft_axis=np.zeros(3)), SteadyWind(9.0))
+        rot.evaluate(dataclasses.replace(st, shaft_axis=np.zeros(3)), SteadyWindField(9.0), t=0.0)
     with pytest.raises(AeroInputError, match="airfoil index out of range"):
         _rotor(af=(0, 0, 0, 0, 3))
     with pytest.raises(AeroInputError, match="node 3, span 10 m: span must increase"):
         Stations.from_blade([0.0, 10.0, 10.0], [1.0] * 3, [0.0] * 3, [0] * 3, 1.5, 3)
-    with pytest.raises(AeroInputError, match="reference height must be > 0"):
-        SteadyWind(9.0, ref_height=0.0)
+    with pytest.raises(WindInputError, match="ref_height must be > 0"):
+        SteadyWindField(9.0, ref_height=0.0)
     with pytest.raises(AeroInputError, match="BEM tolerance must be > 0"):
         BEMOptions(tol=0.0)
     with pytest.raises(MeshMappingError, match="line loads contain NaN"):

@@ -10,7 +10,8 @@ from test_aero_data import RIGID_OUT, needs_shared, nrel5mw_polars, read_ad_blad
 
 from harness.physics.aero.bem import BEMOptions, bem_solve
 from harness.physics.aero.bem_reference import bem_solve_reference
-from harness.physics.aero.rotor import RotorAero, RotorState, SteadyWind, rigid_rotor_geometry
+from harness.physics.aero.rotor import RotorAero, RotorState, rigid_rotor_geometry
+from harness.physics.inflow import SteadyWindField
 from harness.physics.mapping import lump_line_loads, transfer_line_loads
 
 # ElastoDyn.dat of the NREL 5MW deck
@@ -48,11 +49,11 @@ def _rigid_rated(backend: str) -> tuple[dict[str, float], dict[str, float], dict
     ref = read_out(RIGID_OUT)
     sel = ref["Time"] > ref["Time"][-1] - 5.0 + 1e-9
     rot = _rotor(backend)
-    wind = SteadyWind(WIND)
+    wind = SteadyWindField(WIND)
     warm = None
     rows: list[dict[str, float]] = []
     for az in ref["Azimuth"][sel]:
-        res = rot.evaluate(_geometry(float(az)), wind, warm)
+        res = rot.evaluate(_geometry(float(az)), wind, warm, t=0.0)
         warm = res.warm
         rows.append({**res.rotor, **res.node_channels()})
     mine = {k: np.array([r[k] for r in rows]) for k in rows[0]}
@@ -187,13 +188,13 @@ def test_rigid_geometry_follows_elastodyn_conventions() -> None:
 
 
 def test_steady_wind_shear_and_propagation_direction() -> None:
-    w = SteadyWind(10.0, ref_height=90.0, shear_exp=0.2, propagation_dir_deg=90.0)
-    v = w.velocity(np.array([[0.0, 0.0, 45.0], [3.0, 1.0, 90.0], [0.0, 0.0, -1.0]]))
+    w = SteadyWindField(10.0, ref_height=90.0, shear_exp=0.2, propagation_dir_deg=90.0)
+    v = w.velocity(0.0, np.array([[0.0, 0.0, 45.0], [3.0, 1.0, 90.0], [0.0, 0.0, -1.0]]))
     assert v[0] == pytest.approx([0.0, -10.0 * 0.5**0.2, 0.0], abs=1e-12)
     assert v[1] == pytest.approx([0.0, -10.0, 0.0], abs=1e-12)
     assert v[2] == pytest.approx([0.0, 0.0, 0.0])
-    assert SteadyWind(10.0, propagation_dir_deg=30.0).direction == pytest.approx(
-        [np.cos(np.pi / 6), -np.sin(np.pi / 6), 0.0]
+    assert SteadyWindField(10.0, propagation_dir_deg=30.0).hub_velocity(0.0) == pytest.approx(
+        [10.0 * np.cos(np.pi / 6), -10.0 * np.sin(np.pi / 6), 0.0], abs=1e-12
     )
 
 
@@ -213,18 +214,18 @@ def test_structural_velocity_enters_the_relative_wind() -> None:
         st.rotor_speed,
         st.root_frames,
     )
-    a = rot.evaluate(moved, SteadyWind(WIND))
-    b = rot.evaluate(st, SteadyWind(WIND - u))
+    a = rot.evaluate(moved, SteadyWindField(WIND), t=0.0)
+    b = rot.evaluate(st, SteadyWindField(WIND - u), t=0.0)
     np.testing.assert_allclose(a.force, b.force, rtol=1e-12, atol=1e-9)
     assert a.rotor["RtAeroPwr"] == pytest.approx(b.rotor["RtAeroPwr"], rel=1e-12)
-    assert a.rotor["RtAeroPwr"] < rot.evaluate(st, SteadyWind(WIND)).rotor["RtAeroPwr"]
+    assert a.rotor["RtAeroPwr"] < rot.evaluate(st, SteadyWindField(WIND), t=0.0).rotor["RtAeroPwr"]
 
 
 @needs_shared
 def test_loads_are_consistent_with_rotor_outputs_and_node_channels() -> None:
     rot = _rotor()
     st = _geometry(47.0, pitch_deg=2.0)
-    res = rot.evaluate(st, SteadyWind(WIND, shear_exp=0.2))
+    res = rot.evaluate(st, SteadyWindField(WIND, shear_exp=0.2), t=0.0)
     ch = res.node_channels(blades=(0, 1, 2))
     # node channels are the loads projected on the element frame
     j = 8  # AeroDyn node 9 = B{k}N4
@@ -240,7 +241,7 @@ def test_loads_are_consistent_with_rotor_outputs_and_node_channels() -> None:
     assert abs(ch["B1N6AxInd"] - ch["B2N6AxInd"]) > 1e-3
     assert (
         res.rotor["RtAeroCt"]
-        < rot.evaluate(_geometry(47.0), SteadyWind(WIND, shear_exp=0.2)).rotor["RtAeroCt"]
+        < rot.evaluate(_geometry(47.0), SteadyWindField(WIND, shear_exp=0.2), t=0.0).rotor["RtAeroCt"]
     )
 
 
@@ -248,7 +249,7 @@ def test_loads_are_consistent_with_rotor_outputs_and_node_channels() -> None:
 def test_warm_start_gives_identical_loads_with_one_evaluation() -> None:
     rot = _rotor("numpy")
     st = _geometry(12.0)
-    cold = rot.evaluate(st, SteadyWind(WIND))
-    warm = rot.evaluate(st, SteadyWind(WIND), cold.warm)
+    cold = rot.evaluate(st, SteadyWindField(WIND), t=0.0)
+    warm = rot.evaluate(st, SteadyWindField(WIND), cold.warm, t=0.0)
     assert warm.bem.n_eval == 1 and cold.bem.n_eval > 3
     np.testing.assert_array_equal(warm.force, cold.force)

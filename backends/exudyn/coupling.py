@@ -46,7 +46,7 @@ def load_aero(spec: TurbineSpec, case: Case) -> tuple[Any, Any]:
         raise CaseError(f"exudyn: case {case.name} needs aerodynamics, but the shared set-up "
                         f"harness.physics.aero.from_spec (rotor_aero_from_spec, wind_from_case) is not available: "
                         f"{exc}") from exc
-    return rotor_aero_from_spec(spec), wind_from_case(case)
+    return rotor_aero_from_spec(spec), wind_from_case(case, spec)
 
 
 @dataclass
@@ -120,7 +120,7 @@ class StepLoads:
             blades = self.model.blades
             kin = blades.kinematics()
             state = self.rotor_state(kin)
-            res = self.aero.evaluate(state, self.wind, self.warm)
+            res = self.aero.evaluate(state, self.wind, self.warm, t=t)
             self.warm = res.warm
             nodes = blades.structural_nodes(kin)
             f_len, m_len = self.load_map(state.positions, res.force, res.moment, nodes)

@@ -68,6 +68,8 @@ def build(spec: TurbineSpec, case: Case, opts: ExudynOptions) -> Any:
 def simulate(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
     """Run ``case`` and return the OpenFAST-named channels (see :mod:`backends.exudyn.outputs`)."""
     opts = parse_options(options.extra)
+    if case.control.uses_dll:
+        raise NotImplementedError("exudyn: the Bladed-DLL controller (VSContrl = 5 / PCMode = 5) is not wired in yet")
     model = build(spec, case, opts)
     loads = StepLoads.create(model, spec, case)
     sens = StructureSensors.add(model)

@@ -24,7 +24,8 @@ from backends.reduced.model import ReducedModel
 from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
 from harness.physics.aero.channels import aero_output_units as output_units
 from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
-from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, SteadyWind, WarmStart
+from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, WarmStart
+from harness.physics.inflow import WindField
 from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
@@ -39,7 +40,7 @@ class ReducedAero:
     ) -> None:
         self.model = model
         self.aero = aero or rotor_aero_from_spec(spec)
-        self.wind: SteadyWind = wind_from_case(case)
+        self.wind: WindField = wind_from_case(case, spec)
         self.pitch = np.full(3, np.deg2rad(case.initial.BlPitch))
         bp = model.params.blade
         self.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
@@ -85,7 +86,7 @@ class ReducedAero:
         call."""
         m = self.model
         state = self.rotor_state(q, u, t)
-        res = self.aero.evaluate(state, self.wind, self.warm)
+        res = self.aero.evaluate(state, self.wind, self.warm, t=t)
         self.warm = res.warm
         self.last = res
         p_st, _, _ = m.blade_points(q, u, t, self.span_st, self.flap_st)

@@ -171,4 +171,6 @@ def run_case(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
     """The registered backend's entry point. Option ``tower_rotation=false|true`` (default false: the
     literature model; true: the variant with tower-top rotation, see :mod:`backends.reduced.derive`)."""
     opts = options.checked("reduced", OPTIONS)
+    if case.control.uses_dll:
+        raise NotImplementedError("reduced: the Bladed-DLL controller (VSContrl = 5 / PCMode = 5) is not wired in yet")
     return simulate(spec, case, progress=options.progress, tower_rotation=opts["tower_rotation"])

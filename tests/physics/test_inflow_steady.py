@@ -1,4 +1,5 @@
-"""Steady wind (InflowWind WindType = 1) and the common interface: identical to the old SteadyWind."""
+"""Steady wind (InflowWind WindType = 1) and the common interface: the power law V (z/H)^a along the
+propagation direction, bit for bit (the aerodynamics' only steady wind since the old ``SteadyWind`` went)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ import numpy as np
 import pytest
 
 from harness.errors import KanewtError
-from harness.physics.aero.rotor import SteadyWind
 from harness.physics.inflow import SteadyWindField, WindInputError, wind_field_from_case
 
 RNG = np.random.default_rng(7)
@@ -19,23 +19,35 @@ POINTS = np.concatenate([
 ]).reshape(4, 101, 3)
 
 
+def _power_law(speed: float, ref_height: float, shear: float, direction_deg: float, points: np.ndarray
+               ) -> np.ndarray:
+    """The steady power-law wind written out: V (z/H)^a (zero at and below the ground) along
+    (cos d, -sin d, 0)."""
+    z = points[..., 2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(z > 0.0, z / ref_height, 0.0)
+        mag = speed * ratio**shear if shear != 0.0 else np.where(z > 0.0, speed, 0.0)
+    d = np.deg2rad(direction_deg)
+    return mag[..., None] * np.array([np.cos(d), -np.sin(d), 0.0])
+
+
 @pytest.mark.parametrize(("speed", "shear"), [(11.4, 0.0), (8.0, 0.2), (16.0, 0.14), (0.0, 0.0)])
-def test_equal_to_steadywind_without_direction(speed: float, shear: float) -> None:
-    """Bit-for-bit the old harness.physics.aero.rotor.SteadyWind at zero PropagationDir (it can be deleted)."""
-    old = SteadyWind(speed, ref_height=90.0, shear_exp=shear)
+def test_power_law_bit_for_bit_without_direction(speed: float, shear: float) -> None:
+    """Bit for bit the power law at zero PropagationDir, at any time."""
+    old = _power_law(speed, 90.0, shear, 0.0, POINTS)
     new = SteadyWindField(speed, ref_height=90.0, shear_exp=shear)
     for t in (0.0, 12.5, 1e4):
-        assert np.array_equal(new.velocity(t, POINTS), old.velocity(POINTS))
+        assert np.array_equal(new.velocity(t, POINTS), old)
 
 
 @pytest.mark.parametrize("direction", [30.0, -45.0, 180.0, 271.0])
-def test_equal_to_steadywind_with_direction(direction: float) -> None:
+def test_power_law_with_direction(direction: float) -> None:
     """With PropagationDir InflowWind rotates the points about (0, 0, RefHt): z' = (z - H) + H, which
     carries an absolute rounding of ~ulp(H) = 1.4e-14 m; so the velocities agree to
     |dV| <= V alpha |dz| / z, checked as 1e-13 relative for z >= 1 m and 1e-9 m/s everywhere."""
-    old = SteadyWind(10.0, ref_height=90.0, shear_exp=0.2, propagation_dir_deg=direction)
+    b = _power_law(10.0, 90.0, 0.2, direction, POINTS)
     new = SteadyWindField(10.0, ref_height=90.0, shear_exp=0.2, propagation_dir_deg=direction)
-    a, b = new.velocity(3.0, POINTS), old.velocity(POINTS)
+    a = new.velocity(3.0, POINTS)
     high = POINTS[..., 2] >= 1.0
     np.testing.assert_allclose(a[high], b[high], rtol=1e-13, atol=1e-14)
     np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9)

@@ -5,10 +5,10 @@
   solved by the compiled kernel :mod:`harness.physics.aero.kernel`;
   :mod:`harness.physics.aero.bem_reference` is the independent numpy implementation the tests compare with.
 * :mod:`harness.physics.aero.rotor_state` -- the rotor kinematics a backend hands in (conventions).
-* :mod:`harness.physics.aero.wind` -- steady power-law inflow.
-* :mod:`harness.physics.aero.rotor` -- rotor kinematics in, distributed loads out.
+* :mod:`harness.physics.aero.rotor` -- rotor kinematics and a wind field (:mod:`harness.physics.inflow`) in,
+  distributed loads out.
 * :mod:`harness.physics.aero.rotor_outputs` -- AeroDyn rotor and node channels.
-* :mod:`harness.physics.aero.from_spec` -- the rotor and wind of a spec and case.
+* :mod:`harness.physics.aero.from_spec` -- the rotor and the wind field of a spec and case.
 
 Line loads are mapped onto structural nodes by :mod:`harness.physics.mapping`.
 """
@@ -19,7 +19,6 @@ from harness.physics.aero.polars import Polar, PolarSet
 from harness.physics.aero.rotor import RotorAero
 from harness.physics.aero.rotor_outputs import RotorResult
 from harness.physics.aero.rotor_state import RotorState, WarmStart, rigid_rotor_geometry
-from harness.physics.aero.wind import SteadyWind
 
 __all__ = [
     "AeroInputError",
@@ -31,7 +30,6 @@ __all__ = [
     "RotorResult",
     "RotorState",
     "Stations",
-    "SteadyWind",
     "WarmStart",
     "bem_solve",
     "rigid_rotor_geometry",

@@ -15,12 +15,12 @@ NODE_UNITS: dict[str, str] = {"Alpha": "(deg)", "AxInd": "(-)", "TnInd": "(-)", 
                               "Fy": "(N/m)"}
 
 
-def aero_output_units(blades: tuple[int, ...] = (1,)) -> dict[str, str]:
-    """Units of the rotor channels and of the node channels of ``blades`` (1-based) at AeroDyn's
-    reference output nodes (``B1N1`` .. ``B1N9``)."""
+def aero_output_units(blades: tuple[int, ...] = (1,), n_nodes: int = len(AD_OUT_NODES)) -> dict[str, str]:
+    """Units of the rotor channels and of the node channels of ``blades`` (1-based) at ``n_nodes`` output nodes
+    (``B1N1`` .. ``B1N{n_nodes}``; default the reference runs' nine AeroDyn ``BlOutNd``)."""
     units = dict(ROTOR_UNITS)
     for k in blades:
-        for m in range(1, len(AD_OUT_NODES) + 1):
+        for m in range(1, n_nodes + 1):
             for name, unit in NODE_UNITS.items():
                 units[f"B{k}N{m}{name}"] = unit
     return units

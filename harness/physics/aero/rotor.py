@@ -12,10 +12,13 @@ What is computed (AeroDyn v15 ``AeroDyn.f90``/``BEMT.f90``, ``BEM_Mod = 1`` lega
   the out-of-plane slope: with M = frames[k, j] root_frames[k]^T = Rz(tz) Ry(ty) Rx(tx)
   (NWTC ``EulerExtract`` convention, passive rotations), the element frame is Ry(ty) root
   and the section angle theta = pitch + twist - tz.
-* ``SetInputsForBEMT``: relative velocity U_rel = V_wind(p) - v_struct at the node's current
-  position (aero-elastic coupling), Vx = U_rel . x_e, Vy = U_rel . y_e; r = distance of the node
-  from the shaft axis (``rLocal``).
-* ``DiskAvgValues``: V_avg = mean of U_rel over all nodes, V_dot_x = V_avg . x_s,
+* ``AD_CalcWind_Rotor``: the undisturbed wind V_wind(t, p) of every node at its own current (deflected)
+  position p and the time t of the structural state, from a wind field of :mod:`harness.physics.inflow`
+  (InflowWind: steady, uniform file or TurbSim full field); no tower influence (``TwrPotent = 0``).
+* ``SetInputsForBEMT``: relative velocity U_rel = V_wind(t, p) - v_struct at the node (aero-elastic
+  coupling), Vx = U_rel . x_e, Vy = U_rel . y_e; r = distance of the node from the shaft axis (``rLocal``).
+* ``DiskAvgValues``: V_avg = mean of V_wind over all nodes - mean of v_struct
+  (:func:`harness.physics.inflow.rotor_average.rotor_average_wind`), V_dot_x = V_avg . x_s (``RtVAvgxh``),
   skew chi0 = acos(V_dot_x / |V_avg|), skew azimuth psi_s = atan2(-z_root . y_d, z_root . z_d) with
   y_d = (V_dot_x x_s - V_avg) / |.|, z_d = V_avg x x_s / |.|; TSR = rotor_speed r_max / V_dot_x.
 * ``SetOutputsFromBEMT``: per unit length, X = Cx q c along x_e, Y = -Cy q c along y_e,
@@ -37,7 +40,8 @@ from harness.physics.aero.errors import AeroInputError, node_label
 from harness.physics.aero.polars import PolarSet
 from harness.physics.aero.rotor_outputs import AD_OUT_NODES, RotorResult, hub_loads, rotor_channels
 from harness.physics.aero.rotor_state import RotorState, WarmStart, rigid_rotor_geometry
-from harness.physics.aero.wind import SteadyWind
+from harness.physics.inflow.base import WindField
+from harness.physics.inflow.rotor_average import rotor_average_wind
 from harness.physics.mapping import Line2Lumping
 
 __all__ = [
@@ -46,7 +50,6 @@ __all__ = [
     "RotorAero",
     "RotorResult",
     "RotorState",
-    "SteadyWind",
     "WarmStart",
     "rigid_rotor_geometry",
 ]
@@ -132,10 +135,10 @@ def _element_frames(frames: FloatArray, root: FloatArray, twist: FloatArray, pit
     return xe, ze, theta
 
 
-def _disk_averages(urel: FloatArray, xs: FloatArray, root: FloatArray) -> tuple[float, float, FloatArray]:
-    """``DiskAvgValues``: ``(V_dot_x (m/s), chi0 (rad), psi_s (B,) rad)`` of the relative wind ``urel``
-    (B, N, 3) (module docstring); 3-vectors as Python floats (faster than numpy for one vector)."""
-    va = urel.reshape(-1, 3).mean(axis=0).tolist()
+def _disk_averages(v_avg: FloatArray, xs: FloatArray, root: FloatArray) -> tuple[float, float, FloatArray]:
+    """``DiskAvgValues``: ``(V_dot_x (m/s), chi0 (rad), psi_s (B,) rad)`` of the disk-averaged relative wind
+    ``v_avg`` (3,) (module docstring); 3-vectors as Python floats (faster than numpy for one vector)."""
+    va = v_avg.tolist()
     x = xs.tolist()
     v_dot_x = va[0] * x[0] + va[1] * x[1] + va[2] * x[2]
     v_norm = math.sqrt(va[0] ** 2 + va[1] ** 2 + va[2] ** 2)
@@ -214,13 +217,16 @@ class RotorAero:
         """Number of AeroDyn nodes per blade."""
         return int(self.span.size)
 
-    def evaluate(self, state: RotorState, wind: SteadyWind, warm: WarmStart | None = None) -> RotorResult:
-        """Aerodynamic loads and AeroDyn outputs for one rotor state (all blades, all nodes)."""
+    def evaluate(self, state: RotorState, wind: WindField, warm: WarmStart | None = None, *, t: float
+                 ) -> RotorResult:
+        """Aerodynamic loads and AeroDyn outputs for one rotor state at time ``t`` (s) in ``wind`` (all blades,
+        all nodes; every node sees the wind at its own position at ``t``)."""
         st = _check_state(state, self.n_blades, self.span)
         xe, ze, theta = _element_frames(st.frames, st.root, self.twist, st.pitch)
         y0 = st.root[:, None, 1, :]
-        urel = wind.velocity(st.pos)
-        urel -= st.vel
+        inflow = wind.velocity(t, st.pos)
+        v_avg = rotor_average_wind(inflow, st.vel)
+        urel = inflow - st.vel
         vx = (urel * xe).sum(axis=-1)
         vy = (urel[..., None, :] @ st.root[:, None, 1, :, None])[..., 0, 0]
         d = st.pos - st.hub
@@ -229,7 +235,7 @@ class RotorAero:
         if not (r_local > 0.0).all():
             k, j = (int(i) for i in np.argwhere(~(r_local > 0.0))[0])
             raise AeroInputError(f"{node_label(k, j, float(self.span[j]))}: node lies on the rotor axis")
-        v_dot_x, chi0, psi = _disk_averages(urel, st.xs, st.root)
+        v_dot_x, chi0, psi = _disk_averages(v_avg, st.xs, st.root)
         r_tip = r_local.max(axis=1)
         r_max = float(r_tip.max())
         tsr = st.omega * r_max / v_dot_x if v_dot_x != 0.0 else 0.0
@@ -247,4 +253,4 @@ class RotorAero:
         return RotorResult(force=force, moment=moment, rotor=rotor, force_hub=f_tot, moment_hub=m_tot, bem=sol,
                            vx=vx, vy=vy, r_local=r_local, theta=theta, psi_skew=psi,
                            warm=WarmStart(sol.phi_state, sol.valid), x_load=x_load, y_load=y_load,
-                           out_nodes=self.out_nodes)
+                           out_nodes=self.out_nodes, inflow=inflow)

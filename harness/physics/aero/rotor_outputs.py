@@ -49,7 +49,8 @@ class RotorResult:
     (3,) are the total load on the rotor about the apex (inertial).  ``bem`` has the per-node BEM
     quantities (B, N); ``vx``, ``vy``, ``r_local`` (B, N); ``theta`` (B, N) section angle (rad);
     ``psi_skew`` (B,) rad; ``warm`` the warm start for the next call; ``x_load``, ``y_load``
-    (B, N) AeroDyn's X (normal) and Y (tangential, = -Fy) loads per unit length (N/m).
+    (B, N) AeroDyn's X (normal) and Y (tangential, = -Fy) loads per unit length (N/m); ``inflow`` (B, N, 3)
+    the undisturbed wind (m/s, inertial) at the nodes.
     """
 
     force: FloatArray
@@ -67,6 +68,7 @@ class RotorResult:
     x_load: FloatArray
     y_load: FloatArray
     out_nodes: tuple[int, ...] = field(default=AD_OUT_NODES)
+    inflow: FloatArray | None = None
 
     def node_channels(self, blades: Sequence[int] = (0,)) -> dict[str, float]:
         """AeroDyn node channels ``B{k}N{m}{Alpha,AxInd,TnInd,Phi,Fx,Fy,Vx,Vy,Vrel,Cl,Cd,Cm}``.

@@ -2,10 +2,12 @@
 
 Every field has ``velocity(t, positions)`` (inertial OpenFAST/IEC frame, (..., 3) m in,
 (..., 3) m/s out), ``hub_velocity(t)`` and ``describe()``; build one with
-:func:`wind_field_from_case`.  :func:`rotor_average_wind_x` is AeroDyn's ``RtVAvgxh``.
+:func:`wind_field_from_case`.  :func:`rotor_average_wind_x` is AeroDyn's ``RtVAvgxh``; :func:`inflow_channels`
+gives InflowWind's ``Wind1VelX/Y/Z``.
 """
 
 from harness.physics.inflow.base import WindField
+from harness.physics.inflow.channels import INFLOW_UNITS, inflow_channels
 from harness.physics.inflow.errors import InflowError, WindFileError, WindInputError, WindRangeError
 from harness.physics.inflow.factory import WIND_TYPES, wind_field_from_case
 from harness.physics.inflow.rotor_average import rotor_average_wind, rotor_average_wind_x
@@ -14,6 +16,8 @@ from harness.physics.inflow.uniform import SteadyWindField, UniformWindField, Un
 
 __all__ = [
     "WindField",
+    "INFLOW_UNITS",
+    "inflow_channels",
     "SteadyWindField",
     "UniformWindField",
     "UniformWindTable",
