@@ -1,12 +1,16 @@
 """Regression gates: every registered backend x every case in reference/tolerances.toml, against the OpenFAST
 reference (tolerances) and against the stored golden metrics (drift).
 
-The default run simulates each pair over the case's ``ci_tmax`` (20 s for the free decays and rated_steady,
-the whole 10 s of rigid_rated_aero); checks whose window does not fit that record (20..100 s) are
-evaluated by the ``nightly`` variants, which simulate the full case. A pair is skipped, with the reason,
-when the tolerance file declares nothing for the backend on that case, or when the backend cannot run the
-case yet (``NotImplementedError``, or a kanewt module it needs does not exist yet). Run all of them with
-``pytest -m gate``.
+The default run simulates each pair over the case's ``ci_tmax`` (20 s for the free decays, rated_steady and the
+ROSCO/turbulence cases, the whole 10 s of rigid_rated_aero); checks whose window does not fit that record
+(20..100 s) are evaluated by the ``nightly`` variants, which simulate the full case. A case of the tolerance
+file is a built-in case or, by name, a reference of the library with its ``case.json``
+(:func:`harness.results.library.find_case`: the shared ``../shared/reference/openfast/<case>/case.json`` with
+its wind, DLL input and Cp files). A pair is skipped, with the reason, when the tolerance file declares
+nothing for the backend on that case, when the case's reference folder is absent (no ``../shared``), when
+the case calls ROSCO and ROSCO is not installed (an external program; any other error fails), or when the
+backend cannot run the case yet (``NotImplementedError``, or a kanewt module it needs does not exist yet).
+Run all of them with ``pytest -m gate``.
 """
 
 from __future__ import annotations
@@ -15,13 +19,17 @@ import functools
 
 import pytest
 
+from harness.errors import CaseError
+from harness.physics.controller.errors import ControllerLoadError
+from harness.physics.controller.rosco import find_rosco
 from harness.results import Result
-from harness.results.reference import load_reference
+from harness.results.library import find_case, load_reference
 from harness.run.registry import available_backends
 from harness.run.runner import run_backend
 from harness.run.store import classify_exception
 from harness.spec import default_spec
-from harness.spec.cases import get_case
+from harness.spec.case_parts import ROSCO
+from harness.spec.cases import Case, builtin_case_names
 from harness.verify.compare import Comparison, compare
 from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import load_tolerances
@@ -32,9 +40,30 @@ IDS = [f"{b}-{c}" for b, c in PAIRS]
 
 
 @functools.cache
+def _case(case_name: str) -> Case | str:
+    """The case of the tolerance file's ``case_name`` (built in, or a library reference's case.json), or why it
+    is not available here (a shared reference without ``../shared``; ROSCO not installed)."""
+    try:
+        case = find_case(case_name)
+    except CaseError as exc:
+        if case_name in builtin_case_names():
+            raise
+        return f"reference case {case_name} not available: {exc}"
+    if case.control.uses_dll and case.control.dll == ROSCO:
+        try:
+            find_rosco()
+        except ControllerLoadError as exc:
+            return f"{case_name} needs the ROSCO controller: {exc}"
+    return case
+
+
+@functools.cache
 def _run(backend: str, case_name: str, tmax: float) -> Result | str:
     """The result of ``backend`` on ``case_name`` over ``tmax`` s, or why it cannot run (cached per session)."""
-    case = get_case(case_name).with_sim(tmax=tmax)
+    found = _case(case_name)
+    if isinstance(found, str):
+        return found
+    case = found.with_sim(tmax=tmax)
     try:
         return run_backend(backend, default_spec(), case)
     except Exception as exc:  # noqa: BLE001 - only "not implemented yet" becomes a skip
@@ -49,12 +78,15 @@ def _compare(backend: str, case_name: str, variant: str) -> tuple[Comparison, Re
     ct = TOL.case(case_name)
     if not ct.checks_for(backend):
         pytest.skip(f"no tolerances declared for {backend} on {case_name} in {TOL.path}")
-    tmax = ct.ci_tmax if variant == "ci" and ct.ci_tmax else get_case(case_name).sim.tmax
+    case = _case(case_name)
+    if isinstance(case, str):
+        pytest.skip(case)
+    tmax = ct.ci_tmax if variant == "ci" and ct.ci_tmax else case.sim.tmax
     result = _run(backend, case_name, tmax)
     if isinstance(result, str):
         pytest.skip(result)
-    comp = compare(result, load_reference(case_name), case=case_name, backend=backend, tolerances=TOL,
-                   info_channels=[])
+    comp = compare(result, load_reference(case_name, settings=case.to_dict()), case=case_name, backend=backend,
+                   tolerances=TOL, info_channels=[])
     return comp, result
 
 

@@ -1,7 +1,7 @@
 """The numba kernel :mod:`backends.kane_native.fast` reproduces the numpy reference :class:`KaneModel`.
 
 At 100 random states (tower, yaw, azimuth, drivetrain and blade-mode coordinates and rates of the size
-seen in the free decays and beyond; random collective pitch) every :class:`Kinematics` array, the full
+seen in the free decays and beyond; random individual blade pitch) every :class:`Kinematics` array, the full
 ``M`` (16 x 16) and ``f`` (16), and ``du/dt`` for the full DOF set and two subsets agree with the
 reference to 1e-12 of each array's largest magnitude, with and without random applied loads. The two
 implementations sum the same terms in different orders, so they agree to rounding (about 1e-15), not
@@ -50,7 +50,7 @@ def close(name: str, fast: np.ndarray, ref: np.ndarray, rtol: float = RTOL) -> N
 class State:
     q: np.ndarray
     u: np.ndarray
-    pitch: float
+    pitch: np.ndarray  # (3,) rad, one per blade
     loads: Loads
 
 
@@ -84,7 +84,8 @@ def states(params) -> list[State]:
         u = rng.uniform(-1.0, 1.0, NDOF) * U_AMP
         q[5] = rng.uniform(0.0, 2.0 * np.pi)
         u[5] = 1.27 + rng.uniform(-0.2, 0.2)
-        out.append(State(q, u, float(rng.uniform(-0.1, 1.5)), random_loads(rng, n_nodes, partial=k % 2 == 1)))
+        pitch = rng.uniform(-0.1, 1.5, NB) if k % 3 else np.full(NB, rng.uniform(-0.1, 1.5))  # individual, collective
+        out.append(State(q, u, pitch, random_loads(rng, n_nodes, partial=k % 2 == 1)))
     return out
 
 

@@ -1,57 +1,50 @@
-"""Aero-elastic coupling of kane_native with the shared aerodynamics and the shared generator controller.
+"""The shared aerodynamics (AeroDyn's BEM and InflowWind's field) driven by kane_native's structure.
 
-Scheme (documented in ``simulate.simulate``): OpenFAST's loose coupling. At the start of every step the
-structural state at ``t_n`` gives the motion of AeroDyn's blade nodes; the BEM (``harness.physics.aero``) gives line
-loads there, which are mapped onto ElastoDyn's 17 blade nodes conserving force and moment; the generator
-torque comes from the controller at the current generator speed and the yaw moment from ServoDyn's spring.
-Within the step these inputs are extrapolated linearly through ``t_{n-1}`` and ``t_n``, exactly as
-OpenFAST's glue code does with ``InterpOrder = 1``; ``coupling="monolithic"`` re-evaluates them at every
-right-hand-side call instead.
+:class:`AeroElasticLoads` turns the structural state at time ``t`` into AeroDyn's line loads on ElastoDyn's
+blade nodes: the motion of AeroDyn's blade nodes (below), the wind of every node at its own position and
+time (:mod:`harness.physics.inflow` through :meth:`harness.physics.aero.rotor.RotorAero.evaluate`), the BEM
+(``harness.physics.aero``), and the line loads mapped onto ElastoDyn's 17 blade nodes conserving force and
+moment. How these loads and ServoDyn's commands are coupled in time is :mod:`.simulate`'s business
+(OpenFAST's loose coupling).
 
 Motion of the aerodynamic nodes (OpenFAST's Line2-to-Line2 motion mapping onto ElastoDyn's blade line
 mesh, whose nodes are the root, the 17 element centres and the tip): positions, velocities and the
 elastic slopes are interpolated linearly in undeflected span; the node frame is the coned frame ``i``
-rotated by the slopes (``SmllRotTrans``), i.e. ElastoDyn's ``n`` frame with pitch and twist removed.
+rotated by the slopes (``SmllRotTrans``), i.e. ElastoDyn's ``n`` frame with pitch and twist removed; each
+blade's own pitch turns its slopes into the coned frame.
 """
 
 from __future__ import annotations
-
-from collections.abc import Callable
 
 import numpy as np
 
 from backends.kane_native.frames import cross, from_iec, smll_rot_trans_many, to_iec
 from backends.kane_native.model import KaneModel, Kinematics, Loads
-from backends.kane_native.simulate import build, simulate
 from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
 from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
-from harness.physics.aero.rotor import (
-    RotorAero,
-    RotorResult,
-    RotorState,
-    SteadyWind,
-    WarmStart,
-)
-from harness.physics.controller.simple_vs import GENERATOR_UNITS, SimpleVSController, generator_outputs
+from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, WarmStart
+from harness.physics.inflow import INFLOW_UNITS, WindField, inflow_channels
 from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
-from harness.results import Result
 from harness.spec.cases import Case
-from harness.spec.dofs import I_BLADE0, I_GEAZ, NB, NDOF
+from harness.spec.dofs import I_BLADE0, NB, NDOF
 from harness.spec.model import TurbineSpec
 
 
 class AeroElasticLoads:
-    """``loads_fn(t, q, u, kin) -> Loads`` for kane_native: ServoDyn + aerodynamics."""
+    """AeroDyn's loads on kane_native's blades at one structural state and time (module docstring).
 
-    def __init__(self, model: KaneModel, spec: TurbineSpec, case: Case, aero: RotorAero | None = None) -> None:
+    ``aero`` (default: the spec's rotor with the case's ``[outputs] blade_nodes`` as output nodes) and ``wind``
+    (default: the case's InflowWind field, :func:`~harness.physics.aero.from_spec.wind_from_case`).
+    """
+
+    def __init__(self, model: KaneModel, spec: TurbineSpec, case: Case, aero: RotorAero | None = None,
+                 wind: WindField | None = None) -> None:
         self.model = model
-        self.aero = aero or rotor_aero_from_spec(spec)
-        self.wind: SteadyWind = wind_from_case(case)
-        self.ctrl = SimpleVSController.from_spec(spec) if case.vscontrl == 1 else None
+        self.aero = aero or rotor_aero_from_spec(spec, case.outputs.blade_nodes)
+        self.wind: WindField = wind or wind_from_case(case, spec)
         self.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
         self.warm: WarmStart | None = None
-        self._units = {**aero_output_units(), **GENERATOR_UNITS}
-        self.last: RotorResult | None = None
+        self._units = {**aero_output_units((1,), len(self.aero.out_nodes)), **INFLOW_UNITS}
         m = model
         # ElastoDyn blade line mesh (root, element centres, tip) interpolated linearly in span onto the
         # aerodynamic nodes: shapes, slopes and axial-shortening integrals at the aero nodes.
@@ -87,49 +80,44 @@ class AeroElasticLoads:
         # slopes: ThetaOoP = sum Phi' q, ThetaIP = -sum Psi' q (ElastoDyn SetCoordSy), in the coned frame
         oop = qb @ self.dphi_ad
         ip = -(qb @ self.dpsi_ad)
-        cp, sp = np.cos(m.pitch), np.sin(m.pitch)
+        cp, sp = np.cos(m.pitch)[:, None], np.sin(m.pitch)[:, None]
         rot = smll_rot_trans_many(ip * cp + oop * sp, -ip * sp + oop * cp, 0.0)     # (blades, nodes, 3, 3)
         frames = np.einsum("kjab,kbx->kjax", rot, kin.i)
         return RotorState(positions=to_iec(pos), velocities=to_iec(vel), frames=to_iec(frames),
-                          pitch=np.full(NB, m.pitch), hub_position=to_iec(kin.r_q),
+                          pitch=m.pitch.copy(), hub_position=to_iec(kin.r_q),
                           shaft_axis=to_iec(kin.c[0]), rotor_speed=float(kin.omega_h @ kin.c[0]),
                           root_frames=to_iec(kin.i))
 
-    def __call__(self, t: float, q: np.ndarray, u: np.ndarray, kin: Kinematics) -> Loads:
-        m = self.model
+    def evaluate(self, t: float, q: np.ndarray, u: np.ndarray, kin: Kinematics) -> tuple[Loads, RotorResult]:
+        """AeroDyn's loads at time ``t`` (s) and state ``(q, u)`` with kinematics ``kin``: the blade line loads on
+        ElastoDyn's nodes (N/m, N m/m, ElastoDyn's basis; no generator torque or yaw moment) and the rotor
+        result (AeroDyn channels)."""
         state = self.rotor_state(q, u, kin)
-        res = self.aero.evaluate(state, self.wind, self.warm)
+        res = self.aero.evaluate(state, self.wind, self.warm, t=t)
         self.warm = res.warm
-        self.last = res
         # AeroDyn line loads -> ElastoDyn point loads per unit length at the current node positions
         f_struct, m_struct = self.load_map(state.positions, res.force, res.moment, to_iec(kin.r_s))
-        torque = 0.0 if self.ctrl is None else self.ctrl.torque(t, abs(m.gbr) * u[I_GEAZ])
-        return Loads(blade_force=from_iec(f_struct), blade_moment=from_iec(m_struct), gen_torque=torque,
-                     yaw_moment=-m.yaw_spring_moment(q, u))
+        return Loads(blade_force=from_iec(f_struct), blade_moment=from_iec(m_struct)), res
 
-    def outputs(self, t: float, q: np.ndarray, u: np.ndarray, kin: Kinematics, loads: Loads) -> dict[str, float]:
-        res = self.last
-        assert res is not None
+    def __call__(self, t: float, q: np.ndarray, u: np.ndarray, kin: Kinematics) -> Loads:
+        """The blade loads of :meth:`evaluate` alone."""
+        return self.evaluate(t, q, u, kin)[0]
+
+    def hub_wind(self, t: float, kin: Kinematics) -> np.ndarray:
+        """InflowWind's velocity (3,) m/s (inertial IEC) at the moving hub (the apex, ElastoDyn's ``HubPtMotion``)
+        at time ``t``: what ServoDyn's ``HorWindV`` and ``WindDir`` are made of."""
+        return self.wind.velocity(t, to_iec(kin.r_q))
+
+    def outputs(self, t: float, res: RotorResult) -> dict[str, float]:
+        """AeroDyn's rotor channels, the blade-1 node channels at the output nodes and InflowWind's
+        ``Wind1VelX/Y/Z`` at time ``t`` (AeroDyn and InflowWind names and units)."""
         out = {k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS}
         out.update(res.node_channels((0,)))
-        out.update(generator_outputs(loads.gen_torque, abs(self.model.gbr) * u[I_GEAZ], self.ctrl))
+        out.update(inflow_channels(self.wind, t))
         units = self._units
         return {k: v for k, v in out.items() if k in units}
 
     @property
     def units(self) -> dict[str, str]:
+        """Units of :meth:`outputs`' channels."""
         return self._units
-
-
-def simulate_coupled(spec: TurbineSpec, case: Case, progress: Callable[[float, float], None] | None = None,
-                     coupling: str = "loose", axial_shortening: bool = True) -> Result:
-    """A case with aerodynamics: structure + BEM + ServoDyn (see the module docstring for the scheme)."""
-    setup = build(spec, case, axial_shortening=axial_shortening)
-    loads = AeroElasticLoads(setup.model, spec, case)
-
-    def outputs(t, q, u, kin, ld):
-        return loads.outputs(t, q, u, kin, ld)
-
-    outputs.units = loads.units  # type: ignore[attr-defined]
-    return simulate(spec, case, progress=progress, loads_fn=loads, extra_outputs=outputs, coupling=coupling,
-                    setup=setup)

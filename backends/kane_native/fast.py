@@ -14,8 +14,8 @@ and :func:`.fast_assembly.rhs`, the three in one call for the integrator. The tw
 same terms in different orders, so they agree to rounding, not bit for bit: about 1e-15 of each array's
 largest entry for the kinematics, ``M`` and ``f``, about 1e-14 for ``du/dt`` (the conditioning of ``M``).
 
-Constants are packed once from a :class:`KaneModel` (:func:`.fast_layout.pack`); only the collective pitch
-is re-read from the model at every call (a pitch controller may change ``model.pitch``). Every kernel has a
+Constants are packed once from a :class:`KaneModel` (:func:`.fast_layout.pack`); only the three blade pitch
+angles are re-read from the model at every call (a pitch controller changes ``model.pitch``). Every kernel has a
 single signature (``FastKane`` normalises its inputs to C-contiguous float64) and is cached on disk
 (``cache=True``, numba's ``__pycache__``).
 """
@@ -51,7 +51,7 @@ class FastKane:
     """Compiled ``kinematics``/``assemble``/``accelerations`` of a :class:`KaneModel` (same results).
 
     The constants (geometry, masses, shapes, K, C, active DOFs, gravity) are packed at construction; the
-    collective pitch is read from ``model.pitch`` at every call. The first call compiles the kernels (or
+    blade pitch angles are read from ``model.pitch`` at every call. The first call compiles the kernels (or
     loads them from numba's on-disk cache in ``__pycache__``).
     """
 
@@ -101,7 +101,7 @@ class FastKane:
         return _vec(q, NDOF, "q"), _vec(u, NDOF, "u")
 
     def _kin(self, q: np.ndarray, u: np.ndarray) -> KinArrays:
-        return kinematics(q, u, float(self.model.pitch), self._sc, self._bl, self._tw)
+        return kinematics(q, u, self.model.pitch, self._sc, self._bl, self._tw)
 
     def _assemble(self, q: np.ndarray, u: np.ndarray, kin: KinArrays, loads: Loads | None
                   ) -> tuple[np.ndarray, np.ndarray]:
@@ -150,7 +150,7 @@ class FastKane:
         """``du/dt`` (16,) only: the integrator's right-hand side without building :class:`Kinematics`."""
         q, u = self._state(q, u)
         bf, bm, ext = self._loads(loads)
-        udot, status = rhs(q, u, float(self.model.pitch), self._sc, self._bl, self._tw, self._kc, bf, bm, ext,
+        udot, status = rhs(q, u, self.model.pitch, self._sc, self._bl, self._tw, self._kc, bf, bm, ext,
                            self.active)
         if status != 0:
             self._not_spd(q)

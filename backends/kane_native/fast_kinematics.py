@@ -39,7 +39,7 @@ def cross3(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> 
 def _frames(q, pitch, sc):
     """``SetCoordSy``: tower top ``b`` = SmllRotTrans(ThetaSS, 0, ThetaFA) (NWTC_Num.f90 quaternion form),
     nacelle ``d`` (yaw about b2), shaft ``c`` (tilt), azimuth ``e``, coned ``i`` and pitched ``j`` per
-    blade (rows are the unit vectors). Returns ``(b, d, c, e, i, j)``."""
+    blade with its own pitch ``pitch[k]`` (rows are the unit vectors). Returns ``(b, d, c, e, i, j)``."""
     t1 = sc[lay.DSS_TOP] * q[2] + sc[lay.DSS_TOP + 1] * q[3]
     t3 = -(sc[lay.DFA_TOP] * q[0] + sc[lay.DFA_TOP + 1] * q[1])
     w = math.sqrt(max(1.0 - 0.25 * (t1 * t1 + t3 * t3), 0.0))
@@ -72,8 +72,8 @@ def _frames(q, pitch, sc):
         e[2, x] = -sp * c[1, x] + cp * c[2, x]
     fi = np.empty((NB, 3, 3))
     fj = np.empty((NB, 3, 3))
-    cpt, spt = math.cos(pitch), math.sin(pitch)
     for k in range(NB):
+        cpt, spt = math.cos(pitch[k]), math.sin(pitch[k])
         ca, sa, cbk, sbk = sc[lay.CAZ + k], sc[lay.SAZ + k], sc[lay.CB + k], sc[lay.SB + k]
         for x in range(3):
             g2 = ca * e[1, x] + sa * e[2, x]
@@ -332,7 +332,7 @@ def _tower_nodes(q, u, sc, tw):
 
 @njit(cache=True)
 def kinematics(q, u, pitch, sc, bl, tw) -> KinArrays:
-    """Every kinematics array at ``(q, u)`` and collective ``pitch`` (rad) as a :class:`KinArrays`."""
+    """Every kinematics array at ``(q, u)`` and blade pitch ``pitch`` (3,) (rad) as a :class:`KinArrays`."""
     b, d, c, e, fi, fj = _frames(q, pitch, sc)
     aq_top, au_top, r_o = _tower_top(q, u, sc)
     r_ou = np.empty(3)

@@ -142,7 +142,10 @@ class KaneModel:
 
     ``dofs``: active DOF names (any subset of :data:`DOF_NAMES`, kept in kanewt order). Disabled DOFs
     keep their initial rate (ElastoDyn: ``dq/dt = u`` for every DOF, ``du/dt = 0`` for disabled ones), so
-    e.g. GenDOF off holds the rotor at its initial speed. ``pitch`` is the collective blade pitch (rad).
+    e.g. GenDOF off holds the rotor at its initial speed. ``pitch`` is the blade pitch (rad), one per blade
+    (a scalar is taken for all blades); it is a time-varying parameter of the kinematics (ElastoDyn with
+    ``PitchDOF = False``: ``SetCoordSy`` rotates each blade's ``j`` frame by ``u%BlPitchCom(K)``; no pitch
+    rate, inertia or pitch-rate terms enter the equations) and may be set between calls.
     ``axial_shortening=False`` drops the axial-reduction (AxRed) terms from positions and partial
     velocities: an ablation that removes centrifugal stiffening and gravity softening (not ElastoDyn).
     """
@@ -153,7 +156,7 @@ class KaneModel:
         self.dofs = list(in_kanewt_order(dofs))
         self.active = np.array([DOF_NAMES.index(d) for d in self.dofs], dtype=int)
         self.gravity = params.gravity if gravity is None else float(gravity)
-        self.pitch = float(pitch)
+        self.pitch = pitch
         spec = params.spec
         bp, tp = params.blade, params.tower
         # ---- blade constants (mode order F1, E1, F2 of harness.spec.dofs.BLADE_MODES)
@@ -211,6 +214,18 @@ class KaneModel:
         if not axial_shortening:
             for name in ("axred", "axred_tip", "ax_fa", "ax_ss", "ax_fa_top", "ax_ss_top"):
                 setattr(self, name, np.zeros_like(getattr(self, name)))
+
+    @property
+    def pitch(self) -> np.ndarray:
+        """Blade pitch angles (rad), shape (3,): blade ``k`` rotates its ``j`` frame about ``-i3``."""
+        return self._pitch
+
+    @pitch.setter
+    def pitch(self, value: float | Sequence[float] | np.ndarray) -> None:
+        angles = np.broadcast_to(np.asarray(value, dtype=np.float64), (NB,))
+        if not np.isfinite(angles).all():
+            raise ValueError(f"blade pitch must be finite, found {angles}")
+        self._pitch = np.ascontiguousarray(angles, dtype=np.float64).copy()
 
     # ------------------------------------------------------------------------------------ kinematics
     def kinematics(self, q: np.ndarray, u: np.ndarray) -> Kinematics:
@@ -271,7 +286,7 @@ class KaneModel:
         i1 = cb * e1 - sb * g3p
         i2 = g2p
         i3 = sb * e1 + cb * g3p
-        cpt, spt = np.cos(self.pitch), np.sin(self.pitch)
+        cpt, spt = np.cos(self.pitch)[:, None], np.sin(self.pitch)[:, None]
         j1, j2, j3 = cpt * i1 - spt * i2, spt * i1 + cpt * i2, i3
         return b, (d1, d2, d3), (c1, c2, c3), (e1, e2, e3), np.stack([i1, i2, i3], axis=1), \
             np.stack([j1, j2, j3], axis=1)

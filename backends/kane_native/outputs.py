@@ -1,6 +1,7 @@
 """Output channels of kane_native with OpenFAST names, units and signs (ElastoDyn.f90 ``ED_CalcOutput``,
-lines 841-1500 at OpenFAST v5.0.0: tip deflections, tower-top displacements, blade-root, rotor,
-yaw-bearing and tower-base loads).
+lines 841-1500 at OpenFAST v5.0.0: tip deflections, tower-top displacements, blade pitch, blade-root,
+rotor, low-speed-shaft, yaw-bearing and tower-base loads, tower-top and nacelle accelerations; among them
+every ElastoDyn output ServoDyn's Bladed interface reads, ED_CalcOutput lines 1880-1921).
 
 Loads are those the part above a cut applies to the part below: external + gravity - inertia, with
 accelerations from the fresh derivative at the output time (as ED_CalcOutput does); kN and kN m.
@@ -17,16 +18,20 @@ from harness.spec.dofs import ANGULAR_DOFS, DOF_NAMES, I_DRTR, I_GEAZ, I_YAW, NB
 RPM = 30.0 / np.pi
 
 STRUCTURAL_UNITS: dict[str, str] = {
-    "Azimuth": "(deg)", "RotSpeed": "(rpm)", "GenSpeed": "(rpm)", "NacYaw": "(deg)", "BldPitch1": "(deg)",
+    "Azimuth": "(deg)", "RotSpeed": "(rpm)", "GenSpeed": "(rpm)", "NacYaw": "(deg)",
+    **{f"BldPitch{k}": "(deg)" for k in (1, 2, 3)},
     **{f"OoPDefl{k}": "(m)" for k in (1, 2, 3)}, **{f"IPDefl{k}": "(m)" for k in (1, 2, 3)},
     "TipDzb1": "(m)", "TipDxb1": "(m)", "TipDyb1": "(m)", "TTDspFA": "(m)", "TTDspSS": "(m)", "TTDspAx": "(m)",
     "LSSTipVxa": "(rpm)", "LSSGagVxa": "(rpm)", "HSShftV": "(rpm)",
-    "RootMxc1": "(kN-m)", "RootMyc1": "(kN-m)", "RootMzc1": "(kN-m)", "RootMxb1": "(kN-m)",
-    "RootMyb1": "(kN-m)", "RootFxc1": "(kN)", "RootFyc1": "(kN)", "RootFzc1": "(kN)",
-    "RotThrust": "(kN)", "RotTorq": "(kN-m)", "LSShftFxa": "(kN)",
+    **{f"RootMxc{k}": "(kN-m)" for k in (1, 2, 3)}, **{f"RootMyc{k}": "(kN-m)" for k in (1, 2, 3)},
+    "RootMzc1": "(kN-m)", "RootMxb1": "(kN-m)", "RootMyb1": "(kN-m)", "RootFxc1": "(kN)", "RootFyc1": "(kN)",
+    "RootFzc1": "(kN)", "RotThrust": "(kN)", "RotTorq": "(kN-m)", "RotPwr": "(kW)", "LSShftFxa": "(kN)",
+    "LSShftFys": "(kN)", "LSShftFzs": "(kN)", "LSSTipMya": "(kN-m)", "LSSTipMza": "(kN-m)", "LSSTipMys": "(kN-m)",
+    "LSSTipMzs": "(kN-m)", "YawBrTAxp": "(m/s^2)", "YawBrTAyp": "(m/s^2)", "NcIMURAxs": "(deg/s^2)",
+    "NcIMURAys": "(deg/s^2)", "NcIMURAzs": "(deg/s^2)",
     "YawBrFxp": "(kN)", "YawBrFyp": "(kN)", "YawBrFzp": "(kN)", "YawBrMxp": "(kN-m)", "YawBrMyp": "(kN-m)",
-    "YawBrMzp": "(kN-m)", "TwrBsFxt": "(kN)", "TwrBsFyt": "(kN)", "TwrBsMxt": "(kN-m)", "TwrBsMyt": "(kN-m)",
-    "TwrBsMzt": "(kN-m)",
+    "YawBrMzp": "(kN-m)", "YawBrMyn": "(kN-m)", "YawBrMzn": "(kN-m)", "TwrBsFxt": "(kN)", "TwrBsFyt": "(kN)",
+    "TwrBsMxt": "(kN-m)", "TwrBsMyt": "(kN-m)", "TwrBsMzt": "(kN-m)",
 }
 for _d in DOF_NAMES:
     STRUCTURAL_UNITS[f"Q_{_d}"] = "(rad)" if _d in ANGULAR_DOFS else "(m)"
@@ -68,7 +73,8 @@ def _motion_outputs(model: KaneModel, kin: Kinematics) -> dict[str, float]:
     out["RotSpeed"] = out["LSSTipVxa"] = float((u[I_GEAZ] + u[I_DRTR]) * RPM)
     out["LSSGagVxa"] = float(u[I_GEAZ] * RPM)
     out["GenSpeed"] = out["HSShftV"] = float(abs(model.gbr) * u[I_GEAZ] * RPM)
-    out["BldPitch1"] = float(np.rad2deg(model.pitch))
+    for k in range(NB):
+        out[f"BldPitch{k + 1}"] = float(np.rad2deg(model.pitch[k]))
     for n, d in enumerate(DOF_NAMES):
         out[f"Q_{d}"] = float(q[n])
         out[f"QD_{d}"] = float(u[n])
@@ -89,14 +95,17 @@ def _load_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Lo
         fb = fb + loads.blade_force * dr
     if loads.blade_moment is not None:
         mb = mb + loads.blade_moment * dr
-    # blade 1 root
-    frc_root = fb[0].sum(axis=0)
-    mom_root = cross(kin.r_s0s[0], fb[0]).sum(axis=0) + mb[0].sum(axis=0)
-    i1, i2, i3 = kin.i[0]
-    j1, j2 = kin.j[0, 0], kin.j[0, 1]
-    out["RootFxc1"], out["RootFyc1"], out["RootFzc1"] = (float(frc_root @ v) * kilo for v in (i1, i2, i3))
-    out["RootMxc1"], out["RootMyc1"], out["RootMzc1"] = (float(mom_root @ v) * kilo for v in (i1, i2, i3))
-    out["RootMxb1"], out["RootMyb1"] = float(mom_root @ j1) * kilo, float(mom_root @ j2) * kilo
+    # blade roots (ElastoDyn MomH0B, FrcS0B): all moments in the coned frame, the rest for blade 1
+    for k in range(NB):
+        mom_root = cross(kin.r_s0s[k], fb[k]).sum(axis=0) + mb[k].sum(axis=0)
+        i1, i2, i3 = kin.i[k]
+        out[f"RootMxc{k + 1}"], out[f"RootMyc{k + 1}"] = float(mom_root @ i1) * kilo, float(mom_root @ i2) * kilo
+        if k == 0:
+            frc_root = fb[0].sum(axis=0)
+            out["RootFxc1"], out["RootFyc1"], out["RootFzc1"] = (float(frc_root @ v) * kilo for v in (i1, i2, i3))
+            out["RootMzc1"] = float(mom_root @ i3) * kilo
+            j1, j2 = kin.j[0, 0], kin.j[0, 1]
+            out["RootMxb1"], out["RootMyb1"] = float(mom_root @ j1) * kilo, float(mom_root @ j2) * kilo
     # rotor (hub + blades) at the apex
     alpha_h = kin.alpha_h_t + udot @ kin.w_h
     a_c = kin.a_c_t + udot @ kin.v_c
@@ -104,9 +113,13 @@ def _load_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: Lo
     frc_rot = fb.sum(axis=(0, 1)) + f_hub
     mom_rot = cross(kin.r_qs, fb).sum(axis=(0, 1)) + mb.sum(axis=(0, 1)) + cross(kin.r_c - kin.r_q, f_hub) \
         - _rigid_torque(model.hub_iner, kin.e[0], alpha_h, kin.omega_h)
-    e1 = kin.e[0]
+    (e1, e2, e3), (_, c2, c3) = kin.e, kin.c
     out["RotThrust"] = out["LSShftFxa"] = float(frc_rot @ e1) * kilo
     out["RotTorq"] = float(mom_rot @ e1) * kilo
+    out["RotPwr"] = out["RotTorq"] * float(kin.u[I_GEAZ] + kin.u[I_DRTR])      # kW
+    out["LSShftFys"], out["LSShftFzs"] = -float(frc_rot @ c3) * kilo, float(frc_rot @ c2) * kilo
+    out["LSSTipMya"], out["LSSTipMza"] = float(mom_rot @ e2) * kilo, float(mom_rot @ e3) * kilo
+    out["LSSTipMys"], out["LSSTipMzs"] = -float(mom_rot @ c3) * kilo, float(mom_rot @ c2) * kilo
     out.update(_tower_outputs(model, kin, udot, loads, frc_rot, mom_rot))
     return out
 
@@ -132,11 +145,17 @@ def _tower_outputs(model: KaneModel, kin: Kinematics, udot: np.ndarray, loads: L
         frc_top = frc_top + loads.nacelle_force
     if loads.nacelle_moment is not None:
         mom_top = mom_top + loads.nacelle_moment
-    b1, b3, d2 = kin.b[0], kin.b[2], kin.d[1]
+    b1, b3, d2, d3 = kin.b[0], kin.b[2], kin.d[1], kin.d[2]
     out["YawBrFxp"], out["YawBrFyp"], out["YawBrFzp"] = (float(frc_top @ b1) * kilo, float(-(frc_top @ b3)) * kilo,
                                                          float(frc_top @ d2) * kilo)
     out["YawBrMxp"], out["YawBrMyp"], out["YawBrMzp"] = (float(mom_top @ b1) * kilo, float(-(mom_top @ b3)) * kilo,
                                                          float(mom_top @ d2) * kilo)
+    out["YawBrMyn"], out["YawBrMzn"] = -float(mom_top @ d3) * kilo, float(mom_top @ d2) * kilo
+    out["YawBrTAxp"], out["YawBrTAyp"] = float(a_o @ b1), -float(a_o @ b3)       # m/s^2, without gravity
+    c1, c2, c3 = kin.c
+    out["NcIMURAxs"], out["NcIMURAys"], out["NcIMURAzs"] = (float(np.rad2deg(alpha_n @ c1)),
+                                                            -float(np.rad2deg(alpha_n @ c3)),
+                                                            float(np.rad2deg(alpha_n @ c2)))   # deg/s^2
     # tower base
     a_t = kin.a_t_t + np.einsum("nsx,s->nx", kin.v_t, udot)
     ft = -model.m_tn[:, None] * (g + a_t)

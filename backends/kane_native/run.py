@@ -1,12 +1,11 @@
-"""kane_native as a registered backend: a case in, a Result out (structure, ServoDyn and aerodynamics)."""
+"""kane_native as a registered backend: a case in, a Result out (structure, ServoDyn, InflowWind and AeroDyn)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from backends.kane_native.linearize import Mode, modes
-from backends.kane_native.simulate import build, servo_loads, simulate
-from harness.physics.controller.simple_vs import generator_torque_fn
+from backends.kane_native.simulate import COUPLINGS, build, simulate
 from harness.results import Result
 from harness.run.registry import Option, SimOptions
 from harness.spec.cases import Case
@@ -14,22 +13,17 @@ from harness.spec.dofs import I_GEAZ, NDOF
 from harness.spec.model import TurbineSpec
 
 #: The backend's options: the load coupling scheme and the axial-shortening ablation.
-OPTIONS = {"coupling": Option("loose", choices=("loose", "monolithic")), "axial_shortening": Option(True)}
+OPTIONS = {"coupling": Option("loose", choices=COUPLINGS), "axial_shortening": Option(True)}
 
 
 def run_case(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
     """Simulate ``case``. Options: ``coupling=loose|monolithic`` (load coupling scheme) and
-    ``axial_shortening=true|false`` (false: the ablation without the AxRed terms)."""
+    ``axial_shortening=true|false`` (false: the ablation without the AxRed terms). A controller DLL's files go
+    to ``options.output_dir`` as ``<options.output_stem or case name>.*`` (deleted without an output folder)."""
     opts = options.checked("kane_native", OPTIONS)
-    coupling, axial = opts["coupling"], opts["axial_shortening"]
-    torque = generator_torque_fn(spec, case.vscontrl)
-    if case.aero_enabled:
-        from backends.kane_native.coupled import simulate_coupled
-
-        return simulate_coupled(spec, case, progress=options.progress, coupling=coupling, axial_shortening=axial)
-    setup = build(spec, case, axial_shortening=axial)
-    return simulate(spec, case, progress=options.progress, loads_fn=servo_loads(setup.model, torque),
-                    coupling=coupling, setup=setup)
+    return simulate(spec, case, progress=options.progress, coupling=opts["coupling"],
+                    axial_shortening=opts["axial_shortening"], output_dir=options.output_dir,
+                    output_stem=options.output_stem)
 
 
 def modes_for_case(spec: TurbineSpec, case: Case) -> list[Mode]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import click
 
@@ -150,7 +151,10 @@ def resolve_inputs(case: str | None, deck: str | None, spec_path: str | None):
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def simulate(backend_name: str, case: str | None, deck: str | None, spec_path: str | None, out: str,
              tmax: float | None, options: tuple[str, ...], quiet: bool) -> None:
-    """Run one backend on one case and write an OpenFAST-style .out file."""
+    """Run one backend on one case and write an OpenFAST-style .out file.
+
+    A controller DLL's own files (ROSCO's debug file X.RO.dbg for --out X.out) are written beside the
+    output file, never beside the controller's input file."""
     from harness.run.runner import run_backend
 
     spec_, case_ = resolve_inputs(case, deck, spec_path)
@@ -163,7 +167,12 @@ def simulate(backend_name: str, case: str | None, deck: str | None, spec_path: s
         k, v = opt.split("=", 1)
         extra[k.strip()] = v.strip()
     t0 = time.perf_counter()
-    result = run_backend(backend_name, spec_, case_, quiet=quiet, extra=extra)
+    target = Path(out)
+    if not target.parent.is_dir():
+        raise KanewtError(f"{target.parent}: output folder of --out does not exist")
+    stem = target.name[: -len(".out.gz")] if target.name.endswith(".out.gz") else target.stem
+    result = run_backend(backend_name, spec_, case_, quiet=quiet, extra=extra, output_dir=target.parent,
+                         output_stem=stem)
     from harness.results import write_out
 
     path = write_out(result, out)

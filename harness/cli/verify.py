@@ -53,7 +53,8 @@ def _is_result_path(text: str) -> bool:
 # ---------------------------------------------------------------------------------------------- compare
 @click.command("compare")
 @click.argument("inputs", nargs=-1, required=True, metavar="RESULT_OR_BACKEND...")
-@click.option("--case", "case_name", required=True, help="Reference case (built-in name or case file).")
+@click.option("--case", "case_name", required=True,
+              help="Reference case: a built-in name, a case file, or the name of a shared/user reference.")
 @click.option("--channels", default=None, help="Comma-separated channels (default: the paper channels).")
 @click.option("--window", default=None, metavar="T0:T1", help="Compare over this window only (s).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
@@ -74,12 +75,13 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channel
     """Compare results or backends with the OpenFAST reference of --case.
 
     Each RESULT_OR_BACKEND is a result file (.out, .outb, .out.gz) or a backend name, which is then run
-    on the case. Prints channel, metric, value, tolerance and pass/fail and writes JSON; exits 1 when a
-    check fails its tolerance.
+    on the case. The OpenFAST reference comes from the reference library (harness.results.library: user
+    references, the package data, ../shared/reference/openfast) and must match the case's physics. Prints
+    channel, metric, value, tolerance and pass/fail and writes JSON; exits 1 when a check fails its tolerance.
     """
     from harness.atomicio import atomic_write
     from harness.results import load_result
-    from harness.results.reference import load_reference
+    from harness.results.library import find_case, load_reference
     from harness.spec.cases import get_case
     from harness.verify.compare import compare as run_compare
     from harness.verify.compare import comparison_document, format_table
@@ -87,8 +89,8 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, channel
     from harness.verify.tolerances import load_tolerances
 
     tol = load_tolerances(tol_path)
-    case = get_case(case_name)
-    ref = load_reference(case.name)
+    case = get_case(case_name) if Path(case_name).suffix.lower() in (".toml", ".json") else find_case(case_name)
+    ref = load_reference(case.name, settings=case.to_dict())
     if ci:
         ci_tmax = tol.case(case.name).ci_tmax
         if ci_tmax is None:

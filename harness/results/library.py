@@ -43,7 +43,7 @@ from harness.spec.case_compare import physics_difference
 from harness.spec.model import TurbineSpec
 
 __all__ = ["REFS_ENV", "ReferenceEntry", "user_reference_dirs", "reference_entries", "find_reference",
-           "load_reference", "store_reference"]
+           "find_case", "load_reference", "store_reference"]
 
 #: Environment variable naming the user's reference folders.
 REFS_ENV = "KANEWT_REFS"
@@ -207,6 +207,27 @@ def find_reference(case_name: str, spec: TurbineSpec | None = None, settings: di
             continue
         return entry
     raise CaseError(f"no matching OpenFAST reference for case {case_name!r}: " + "; ".join(reasons) + f"; {hint}")
+
+
+def find_case(case_name: str, refs: str | os.PathLike[str] | None = None) -> Any:
+    """The :class:`~harness.spec.cases.Case` named ``case_name``: a built-in case, else the ``case.json`` a user or
+    shared reference of that name was run from (read with its folder as the base of relative paths, so its
+    wind files, DLL input files and Cp tables are found beside it).
+
+    Raises:
+        CaseError: neither a built-in case nor a reference with a ``case.json`` has that name (e.g. a shared
+            case when ``../shared`` is not beside the checkout).
+    """
+    from harness.spec.cases import builtin_case_names, get_case, read_case
+
+    if case_name in builtin_case_names():
+        return get_case(case_name)
+    for entry in reference_entries(refs):
+        path = Path(entry.location) / "case.json"
+        if entry.case == case_name and entry.source in ("user", "shared") and path.is_file():
+            return read_case(path)
+    raise CaseError(f"unknown case {case_name!r}: not a built-in case ({', '.join(builtin_case_names())}) and no "
+                    f"reference of that name with a case.json (user references, {SHARED_REFERENCE_DIR})")
 
 
 def load_reference(case_name: str, spec: TurbineSpec | None = None, settings: dict[str, Any] | None = None,

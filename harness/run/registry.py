@@ -18,6 +18,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from harness.errors import CaseError, KanewtError
@@ -81,10 +82,18 @@ class Option:
 @dataclass
 class SimOptions:
     """Options every backend accepts. ``progress(t, tmax)`` is called as the simulation advances;
-    ``extra`` holds the backend's own options (see :meth:`checked`)."""
+    ``extra`` holds the backend's own options (see :meth:`checked`).
+
+    ``output_dir`` is the run's output folder: files a backend writes beside its result (a controller DLL's
+    debug files, ``<output_dir>/<output_stem>.RO.dbg`` for ROSCO) go there, named after ``output_stem``
+    (default: the case name); ``kanewt simulate --out X.out`` passes X's folder and stem. Without an
+    ``output_dir`` (a run in memory) such files go to a temporary folder that is deleted after the run.
+    """
 
     progress: Callable[[float, float], None] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    output_dir: Path | None = None
+    output_stem: str | None = None
 
     def checked(self, backend: str, allowed: Mapping[str, Option]) -> dict[str, Any]:
         """Every option of ``allowed`` with its value from :attr:`extra` (converted) or its default.

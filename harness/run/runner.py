@@ -46,12 +46,15 @@ def check_finite(result: Result, backend: str) -> None:
 
 
 def run_backend(name: str, spec: TurbineSpec, case: Case, quiet: bool = True,
-                extra: dict[str, Any] | None = None) -> Result:
-    """Simulate ``case`` with backend ``name``; the result's metadata records provenance and wall time."""
+                extra: dict[str, Any] | None = None, output_dir: Path | None = None,
+                output_stem: str | None = None) -> Result:
+    """Simulate ``case`` with backend ``name``; the result's metadata records provenance and wall time.
+    ``output_dir``/``output_stem``: the run's output folder and file stem (:class:`SimOptions`)."""
     backend = get_backend(name)
     with progress_bar(f"{name}: {case.name}", case.sim.tmax, quiet=quiet) as update:
         t0 = time.perf_counter()
-        result = backend.simulate(spec, case, SimOptions(progress=update, extra=dict(extra or {})))
+        result = backend.simulate(spec, case, SimOptions(progress=update, extra=dict(extra or {}),
+                                                         output_dir=output_dir, output_stem=output_stem))
         wall = time.perf_counter() - t0
     check_finite(result, name)
     result.metadata.update({

@@ -127,10 +127,10 @@ class ServoInputs:
 
     def with_wind(self, vel_x: float, vel_y: float) -> ServoInputs:
         """A copy with the hub wind ``(HubVel_x, HubVel_y)`` mapped as ``Custom_IfW_to_SrvD`` does."""
-        from dataclasses import replace
-
         wind_dir = math.atan2(vel_y, vel_x)
-        return replace(self, wind_dir=wind_dir, hor_wind_v=math.hypot(vel_x, vel_y), yaw_err=wind_dir - self.yaw_angle)
+        values = dict(vars(self), wind_dir=wind_dir, hor_wind_v=math.hypot(vel_x, vel_y),
+                      yaw_err=wind_dir - self.yaw_angle)
+        return ServoInputs(**values)
 
 
 def fill_avrswap(dll: BladedDLL, s: BladedSettings, st: DllState, t: float, u: ServoInputs, dll_dt: float) -> None:

@@ -44,17 +44,38 @@ With ``DLL_DT = k DT`` the DLL is called only every k-th step (the demands are h
 from __future__ import annotations
 
 from dataclasses import fields
+from typing import Protocol
 
 import numpy as np
 
 from harness.physics.controller.avrswap import ServoInputs
 from harness.physics.controller.pitch import angles_extrap_interp, elastodyn_pitch_input
-from harness.physics.controller.servodyn import BladedInterface, ServoOutputs
+from harness.physics.controller.servodyn import ServoOutputs
 
-__all__ = ["extrapolate_inputs", "interpolate_outputs", "LooseServoCoupling"]
+__all__ = ["extrapolate_inputs", "interpolate_outputs", "LooseServoCoupling", "ServoModule"]
 
-_ANGLES = {"yaw", "yaw_err", "wind_dir", "yaw_angle"}   # Angles_ExtrapInterp in SrvD_Input_ExtrapInterp1
+
+class ServoModule(Protocol):
+    """What the coupling needs of a ServoDyn: :class:`~harness.physics.controller.servodyn.BladedInterface`
+    (the DLL alone) or :class:`~harness.physics.controller.servo.ServoDyn` (a whole case)."""
+
+    @property
+    def dt(self) -> float:
+        """The glue-code time step ``DT`` (s)."""
+
+    def calc_output(self, t: float, u: ServoInputs) -> ServoOutputs:
+        """``SrvD_CalcOutput`` at ``t`` with the inputs at ``t``."""
+
+    def update_states(self, t: float, u_next: ServoInputs) -> bool:
+        """``SrvD_UpdateStates`` from ``t`` to ``t + DT`` with the inputs at ``t + DT``."""
+
+    def close(self) -> None:
+        """``SrvD_End``."""
+
+_ANGLES = ("yaw", "yaw_err", "wind_dir", "yaw_angle")   # Angles_ExtrapInterp in SrvD_Input_ExtrapInterp1
 _FIELDS = tuple(f.name for f in fields(ServoInputs))
+_TUPLES = tuple(f for f in _FIELDS if isinstance(getattr(ServoInputs(), f), tuple) and f != "bl_pitch")
+_PLAIN = tuple(f for f in _FIELDS if f not in _TUPLES and f not in _ANGLES and f != "bl_pitch")
 
 
 def extrapolate_inputs(y_n: ServoInputs, y_prev: ServoInputs) -> ServoInputs:
@@ -64,17 +85,14 @@ def extrapolate_inputs(y_n: ServoInputs, y_prev: ServoInputs) -> ServoInputs:
     :func:`angles_extrap_interp`; the azimuth ``lss_tip_pxa`` plainly (ServoDyn does too, so the value is
     off by 2 pi for the one step where the azimuth wraps; only its sine and cosine are meaningful).
     """
-    changes: dict[str, object] = {}
-    for name in _FIELDS:
-        a, b = getattr(y_n, name), getattr(y_prev, name)
-        if name == "bl_pitch":
-            changes[name] = tuple(angles_extrap_interp(x, y, 0.0, -1.0, 1.0) for x, y in zip(a, b, strict=True))
-        elif name in _ANGLES:
-            changes[name] = angles_extrap_interp(a, b, 0.0, -1.0, 1.0)
-        elif isinstance(a, tuple):
-            changes[name] = tuple(2.0 * x - y for x, y in zip(a, b, strict=True))
-        else:
-            changes[name] = 2.0 * a - b
+    a, b = vars(y_n), vars(y_prev)
+    changes: dict[str, object] = {name: 2.0 * a[name] - b[name] for name in _PLAIN}
+    for name in _TUPLES:
+        changes[name] = tuple(2.0 * x - y for x, y in zip(a[name], b[name], strict=True))
+    for name in _ANGLES:
+        changes[name] = angles_extrap_interp(a[name], b[name], 0.0, -1.0, 1.0)
+    changes["bl_pitch"] = tuple(angles_extrap_interp(x, y, 0.0, -1.0, 1.0)
+                                for x, y in zip(a["bl_pitch"], b["bl_pitch"], strict=True))
     return ServoInputs(**changes)  # type: ignore[arg-type]
 
 
@@ -120,9 +138,9 @@ class LooseServoCoupling:
         cpl.close()                          # final call, avrSWAP(1) = -1
     """
 
-    def __init__(self, interface: BladedInterface) -> None:
+    def __init__(self, interface: ServoModule) -> None:
         self.interface = interface
-        self.dt = interface.settings.dt
+        self.dt = interface.dt
         self.n = 0
         self._y: list[ServoInputs] = []
         self.out_n: ServoOutputs | None = None

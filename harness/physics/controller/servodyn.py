@@ -176,6 +176,11 @@ class BladedInterface:
         self.gen_online = s.tim_gen_on <= 0.0
         self.off_for_good = False
 
+    @property
+    def dt(self) -> float:
+        """The glue-code time step ``DT`` (s)."""
+        return self.settings.dt
+
     # -- DLL_controller_call ---------------------------------------------------------------------------------------
     def call_dll(self, t: float, u: ServoInputs) -> bool:
         """Call the DLL at ``t`` if a communication instant is due (``DLL_controller_call``); True if called."""

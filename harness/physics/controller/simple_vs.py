@@ -47,9 +47,13 @@ class SimpleVSController:
         return cls(rated, g.VS_RtTq, k, sync, slope, trans, g.GenEff / 100.0, g.TimGenOn)
 
     def torque(self, t: float, gen_speed: float) -> float:
-        """Generator torque (N m) at HSS speed ``gen_speed`` (rad/s)."""
+        """Generator torque (N m) at HSS speed ``gen_speed`` (rad/s); zero before ``TimGenOn``."""
         if t < self.t_on:
             return 0.0
+        return self.law_torque(gen_speed)
+
+    def law_torque(self, gen_speed: float) -> float:
+        """The torque law alone (N m) at HSS speed ``gen_speed`` (rad/s), generator on line (``DrvTrTrq``)."""
         if gen_speed >= self.rated_speed:
             return self.rated_torque
         if gen_speed < self.transition_speed:

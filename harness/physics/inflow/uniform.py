@@ -209,19 +209,40 @@ class UniformWindField(WindField):
         return cols[i - 1] * (1.0 - alpha) + cols[i] * alpha
 
     def _velocity_in_wind_frame(self, t: float, positions: FloatArray) -> FloatArray:
-        vel_h, ang_h, vel_v, shr_h, shr_v, lin_shr_v, vel_gust, ang_v = self.record_at(t)
-        cos_h, sin_h = math.cos(ang_h), math.sin(ang_h)
-        cos_v, sin_v = math.cos(ang_v), math.sin(ang_v)
+        """``UniformField_GetVel`` (module docstring). Terms that are exactly zero for this record (no power-law
+        or linear shear, no upflow) are skipped: the result is bit-identical and a steady field costs a few
+        array operations per call."""
+        vel_h, ang_h, vel_v, shr_h, shr_v, lin_shr_v, vel_gust, ang_v = self.record_at(t).tolist()
         x, y, z = positions[:, 0], positions[:, 1], positions[:, 2]
-        above = z > 0.0
-        with np.errstate(invalid="ignore", divide="ignore"):
-            v1 = vel_h * ((z / self.ref_height) ** shr_v
-                          + (shr_h * (y * cos_h + x * sin_h) + lin_shr_v * (z - self.ref_height)) / self.ref_length
-                          ) + vel_gust
-        v1_rot = cos_v * v1 - sin_v * vel_v
-        vz = sin_v * v1 + cos_v * vel_v
-        out = np.stack([v1_rot * cos_h, -v1_rot * sin_h, vz], axis=-1)
-        out[~above] = 0.0
+        if shr_v == 0.0:
+            v1 = np.full(z.shape, vel_h)                       # (z/H)^0 = 1
+        else:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                v1 = (z / self.ref_height) ** shr_v
+            v1[z <= 0.0] = 0.0                                 # zeroed below anyway; no NaN carried along
+        if shr_h != 0.0 or lin_shr_v != 0.0:
+            lin = (shr_h * (y * math.cos(ang_h) + x * math.sin(ang_h)) + lin_shr_v * (z - self.ref_height)
+                   ) / self.ref_length
+            v1 = vel_h * ((1.0 if shr_v == 0.0 else v1) + lin)
+        elif shr_v != 0.0:
+            v1 = vel_h * v1
+        if vel_gust != 0.0:
+            v1 = v1 + vel_gust
+        cos_h, sin_h = math.cos(ang_h), math.sin(ang_h)
+        out = np.empty_like(positions)
+        if ang_v == 0.0:
+            out[:, 0] = v1 * cos_h
+            out[:, 1] = -(v1 * sin_h)
+            out[:, 2] = vel_v
+        else:
+            cos_v, sin_v = math.cos(ang_v), math.sin(ang_v)
+            v1_rot = cos_v * v1 - sin_v * vel_v
+            out[:, 0] = v1_rot * cos_h
+            out[:, 1] = -(v1_rot * sin_h)
+            out[:, 2] = sin_v * v1 + cos_v * vel_v
+        below = z <= 0.0
+        if below.any():
+            out[below] = 0.0
         return out
 
     def describe(self) -> dict[str, Any]:
