@@ -15,7 +15,10 @@ import pytest
 from click.testing import CliRunner
 
 from harness.cli.verify import compare as compare_cmd
+from harness.errors import CaseError
 from harness.results import Result, write_outb
+from harness.results.library import find_case
+from harness.results.library import load_reference as library_reference
 from harness.results.reference import load_reference
 from harness.verify.compare import (
     CompareError,
@@ -297,7 +300,8 @@ def test_cli_compare_refuses_a_result_of_another_case(ref: Result, tmp_path: Pat
 
 
 # Floors of the tolerance file for cross-platform noise (stated in reference/tolerances.toml).
-TOLERANCE_FLOORS = {"nrmse": 1e-5, "mean_rel_error": 2.5e-7, "dominant_peak_rel_error": 1e-5}
+# max_abs_error is used only for Wind1VelX (m/s): the .out's float32 print precision up to 32 m/s.
+TOLERANCE_FLOORS = {"nrmse": 1e-5, "mean_rel_error": 2.5e-7, "dominant_peak_rel_error": 1e-5, "max_abs_error": 1.5e-6}
 
 
 def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
@@ -307,8 +311,11 @@ def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
     worst: dict[str, float] = {}
     checks = {}
     for case, ct in tol.cases.items():
-        ref = load_reference(case)
-        ranges = {c: float(np.ptp(ref[c])) for c in ref.names}
+        try:          # a shared reference (../shared) may be absent: explicit channel names need no reference
+            ref = library_reference(case, settings=find_case(case).to_dict())
+            names, ranges = ref.names, {c: float(np.ptp(ref[c])) for c in ref.names}
+        except CaseError:
+            names, ranges = [], {}
         for chk in ct.checks:
             checks[chk.origin] = chk
             for backend in chk.backends:
@@ -319,7 +326,7 @@ def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
                     if isinstance(window, str):
                         continue
                     label = window_label(*window)
-                    for ch in chk.resolve_channels(ref.names, ranges):
+                    for ch in chk.resolve_channels(names, ranges):
                         value = variant["values"].get(f"{ch}|{chk.metric}|{label}")
                         if value is not None:
                             worst[chk.origin] = max(worst.get(chk.origin, 0.0), abs(value))
