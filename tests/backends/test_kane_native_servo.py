@@ -202,3 +202,27 @@ def test_node_channels_follow_the_case_outputs(tmp_path: Path) -> None:
     doc["outputs"]["blade_nodes"] = []
     assert not any(c.startswith("B1N") for c in simulate(spec, case_from_dict(doc)).channels)
     assert {"Wind1VelX", "RtVAvgxh", "BlPitchC1", "GenPwr"} <= set(two.channels)
+
+
+def test_rosco_debug_file_beside_the_output_file(tmp_path: Path, capsys) -> None:
+    """`kanewt simulate --out X.out` on the shared ROSCO case writes X.RO.dbg (LoggingLevel = 1) next to X.out,
+    one row per DLL call, and nothing into the read-only case folder. Skipped without ../shared or ROSCO."""
+    from harness.physics.controller.errors import ControllerLoadError
+    from harness.physics.controller.rosco import find_rosco
+    from harness.results.library import SHARED_REFERENCE_DIR
+
+    folder = SHARED_REFERENCE_DIR / "rosco_16ms"
+    if not (folder / "case.json").is_file():
+        pytest.skip(f"shared reference case not found at {folder}")
+    try:
+        find_rosco()
+    except ControllerLoadError as exc:
+        pytest.skip(f"ROSCO not available: {exc}")
+    before = sorted(p.name for p in folder.iterdir())
+    code = main(["simulate", "--backend", "kane_native", "--case", str(folder / "case.json"), "--tmax", "0.05",
+                 "--out", str(tmp_path / "X.out"), "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["X.RO.dbg", "X.out"]
+    rows = (tmp_path / "X.RO.dbg").read_text().splitlines()[3:]
+    assert [float(r.split()[0]) for r in rows] == pytest.approx(np.arange(11) * 0.005, abs=1e-6)
+    assert sorted(p.name for p in folder.iterdir()) == before
