@@ -154,13 +154,20 @@ def test_abm4_converged_in_dt() -> None:
 
 
 def _check_convergence(tmax: float) -> None:
+    """ABM4 alone (``coupling = "monolithic"``: ServoDyn's yaw moment from the current state) is converged at
+    dt = 0.005 s: halving dt changes the paper channels by NRMSE < 1e-4 (measured <= 7.8e-6 over 10 s). With
+    OpenFAST's loose coupling the yaw spring's moment lags (ServoDyn's output from the extrapolated yaw,
+    interpolated over the step; kane_native reproduces OpenFAST's free decays with it to 1e-8): a second-order
+    error in dt that shows in NacYaw (measured 2.2e-3, and 5.4e-4 for dt/2 against dt/4); everything else
+    changes by < 1e-3 (measured <= 4.8e-5)."""
     spec = default_spec()
     case = get_case("free_decay_spinning").with_sim(tmax=tmax)
-    coarse = simulate(spec, case)
-    fine = simulate(spec, case.with_sim(dt=0.0025))
-    for ch in PAPER_CHANNELS:
-        rng = float(np.ptp(fine[ch]))
-        assert nrmse(coarse[ch], fine[ch], rng) < 1e-3, ch
+    for coupling, bound, yaw_bound in (("monolithic", 1e-4, 1e-4), ("loose", 1e-3, 5e-3)):
+        coarse = simulate(spec, case, coupling=coupling)
+        fine = simulate(spec, case.with_sim(dt=0.0025), coupling=coupling)
+        for ch in PAPER_CHANNELS:
+            rng = float(np.ptp(fine[ch]))
+            assert nrmse(coarse[ch], fine[ch], rng) < (yaw_bound if ch == "NacYaw" else bound), (coupling, ch)
 
 
 def test_diverging_run_stops_with_a_clear_message() -> None:

@@ -150,6 +150,7 @@ class CoupledModules:
         return TimeLevel(t, kin, aero, rotor, out, loads, self.fast.rhs(q, u, loads))
 
     def hub_wind(self, t: float, kin: Kinematics) -> np.ndarray:
+        """InflowWind's velocity (3,) m/s at the moving hub at ``t`` (zero with aerodynamics off)."""
         return np.zeros(3) if self.aero is None else self.aero.hub_wind(t, kin)
 
     def structure(self, lv: TimeLevel) -> dict[str, float]:
