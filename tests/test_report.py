@@ -84,7 +84,7 @@ def ref() -> Result:
 
 
 def test_case_report_is_self_contained_and_well_formed(ref: Result, tmp_path: Path) -> None:
-    entries = [Entry("kane_native", perturbed(ref, "kane_native", 1.0005)),
+    entries = [Entry("kane_native", perturbed(ref, "kane_native", 1.00001)),
                Entry("exudyn", perturbed(ref, "exudyn", 1.3)),
                Entry("reduced", None, "unsupported", "needs module backends.reduced.aero, which does not exist")]
     rep = build_case_report(CASE, entries, tmp_path, golden_folder=tmp_path / "no-golden")
@@ -102,7 +102,8 @@ def test_case_report_is_self_contained_and_well_formed(ref: Result, tmp_path: Pa
     assert len(page.srcs) == len(paper) + 1
     html = rep.index.read_text()
     assert 'id="derivation"' in html and "full16" in html
-    # the 30 % scaled exudyn OoPDefl1 fails its 3 % NRMSE tolerance, the kane_native one passes
+    # the 30 % scaled exudyn OoPDefl1 fails its 3 % NRMSE tolerance, the 1e-5 scaled kane_native one passes its
+    # 1e-5 (kane_native reproduces the free decays to ~1e-8)
     fail_rows = re.findall(r'<tr class="fail">(.*?)</tr>', html)
     assert any("<td>exudyn</td><td>OoPDefl1</td><td>nrmse</td>" in r for r in fail_rows)
     assert not any("<td>kane_native</td><td>OoPDefl1</td><td>nrmse</td>" in r for r in fail_rows)
