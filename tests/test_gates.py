@@ -1,5 +1,7 @@
 """Regression gates: every registered backend x every case in reference/tolerances.toml, against the OpenFAST
-reference (tolerances) and against the stored golden metrics (drift).
+reference (tolerances) and against the stored golden metrics (drift). The reference is found through the
+reference library (:func:`harness.results.library.load_reference`: ``$KANEWT_REFS``, the package data,
+``../shared``) for the embedded turbine and the case's physics.
 
 The default run simulates each pair over the case's ``ci_tmax`` (20 s for the free decays, rated_steady and the
 ROSCO/turbulence cases, the whole 10 s of rigid_rated_aero); checks whose window does not fit that record
@@ -9,13 +11,15 @@ file is a built-in case or, by name, a reference of the library with its ``case.
 its wind, DLL input and Cp files). A pair is skipped, with the reason, when the tolerance file declares
 nothing for the backend on that case, when the case's reference folder is absent (no ``../shared``), when
 the case calls ROSCO and ROSCO is not installed (an external program; any other error fails), or when the
-backend cannot run the case yet (``NotImplementedError``, or a kanewt module it needs does not exist yet).
-Run all of them with ``pytest -m gate``.
+backend cannot run the case yet (``NotImplementedError``). A backend package that fails to load because of
+kanewt's own code fails :func:`test_every_backend_package_loads` (a missing external program may still leave
+it out). Run all of them with ``pytest -m gate``.
 """
 
 from __future__ import annotations
 
 import functools
+import importlib
 
 import pytest
 
@@ -24,7 +28,7 @@ from harness.physics.controller.errors import ControllerLoadError
 from harness.physics.controller.rosco import find_rosco
 from harness.results import Result
 from harness.results.library import find_case, load_reference
-from harness.run.registry import available_backends
+from harness.run.registry import BACKEND_PACKAGES, available_backends
 from harness.run.runner import run_backend
 from harness.run.store import classify_exception
 from harness.spec import default_spec
@@ -66,11 +70,24 @@ def _run(backend: str, case_name: str, tmax: float) -> Result | str:
     case = found.with_sim(tmax=tmax)
     try:
         return run_backend(backend, default_spec(), case)
-    except Exception as exc:  # noqa: BLE001 - only "not implemented yet" becomes a skip
+    except Exception as exc:  # noqa: BLE001 - only NotImplementedError becomes a skip
         status, message = classify_exception(exc)
         if status == "unsupported":
             return f"{backend} cannot run {case_name} yet: {message}"
         raise
+
+
+@pytest.mark.parametrize("package", BACKEND_PACKAGES)
+def test_every_backend_package_loads(package: str) -> None:
+    """Each backend package imports and registers its backends; only a missing external module (not
+    ``harness`` or ``backends``) may keep it out, as a skip."""
+    try:
+        module = importlib.import_module(package)
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").split(".")[0] in ("harness", "backends"):
+            raise
+        pytest.skip(f"{package} needs {exc.name}, which is not installed")
+    assert [b.name for b in module.backends()]
 
 
 @functools.cache
@@ -85,8 +102,8 @@ def _compare(backend: str, case_name: str, variant: str) -> tuple[Comparison, Re
     result = _run(backend, case_name, tmax)
     if isinstance(result, str):
         pytest.skip(result)
-    comp = compare(result, load_reference(case_name, settings=case.to_dict()), case=case_name, backend=backend,
-                   tolerances=TOL, info_channels=[])
+    ref = load_reference(case_name, default_spec(), case.to_dict())  # user folders, package, shared
+    comp = compare(result, ref, case=case_name, backend=backend, tolerances=TOL, info_channels=[])
     return comp, result
 
 

@@ -25,6 +25,7 @@ from harness.errors import CaseError, KanewtError
 
 if TYPE_CHECKING:
     from harness.results import Result
+    from harness.run.capabilities import Derivation, LinearModelFn
     from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
@@ -118,6 +119,11 @@ class SimOptions:
 
 @dataclass
 class Backend:
+    """A registered backend. Besides ``simulate`` it may offer ``modes(spec, case)`` (its linearized modes,
+    ``kanewt modes``) and the capabilities of :mod:`harness.run.capabilities` the studies use:
+    ``linear_model`` (the state matrix about an operating point) and ``derivation`` (symbolic derivations
+    of its equations of motion)."""
+
     name: str
     description: str
     simulate: Callable[[TurbineSpec, Case, SimOptions], Result]
@@ -126,6 +132,15 @@ class Backend:
     #: ``campbell(spec, case, rpms, n_azimuth, options=None) -> [[CampbellMode, ...] per rpm]``: the modes of the
     #: periodic linearization after MBC3 (``harness.run.campbell``); ``None``: the backend cannot do it.
     campbell: Callable[..., list[list[Any]]] | None = None
+    linear_model: LinearModelFn | None = None
+    derivation: Derivation | None = None
+    #: ``fingerprint(spec, case) -> str``: what determines the backend's results besides the turbine, the case and
+    #: :attr:`version`, for the key of the results store (:func:`harness.run.store.make_task`). ``None``: the
+    #: source files of the backend's package and of the harness modules every backend builds on
+    #: (:data:`harness.run.store.SIMULATION_SOURCES`), so that any edit of a model recomputes its results. A
+    #: backend whose results do not depend on kanewt's physics (``openfast``: a deck run by an external program)
+    #: declares its own, so that it is not recomputed when another backend's code changes.
+    fingerprint: Callable[[TurbineSpec, Case], str] | None = None
 
 
 def _collect() -> tuple[dict[str, Backend], dict[str, str]]:
