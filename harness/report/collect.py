@@ -14,7 +14,7 @@ from harness.errors import KanewtError
 from harness.report.build import CaseReport, Entry, build_case_report, build_index
 from harness.results.library import RefsArg
 from harness.run.store import ResultStore, get_or_run, make_task
-from harness.spec.cases import Case, get_case
+from harness.spec.cases import Case
 from harness.verify.tolerances import Tolerances, load_tolerances
 
 __all__ = ["collect_entries", "report_cases"]
@@ -56,13 +56,13 @@ def report_cases(cases: Sequence[str], backends: Sequence[str], out_root: Path, 
     none: a :class:`~harness.errors.CaseError` saying how to make one), found before anything runs.
     """
     from harness.results.library import load_reference
-    from harness.run.inputs import load_spec
+    from harness.run.inputs import load_spec, named_case
 
     tol = tolerances or load_tolerances()
     spec = load_spec(spec_path)
     reports = []
     for name in cases:
-        case = get_case(name)
+        case = named_case(name)          # built in, a case file, or a shared/user reference's case.json
         if tmax is not None:
             case = case.with_sim(tmax=tmax)
         ref = load_reference(case.name, spec, case.to_dict(), refs)

@@ -197,7 +197,9 @@ def make_task(backend: str, case: Case, spec: Any, spec_path: str | None = None,
                 "code": code}
     blob = json.dumps(identity, sort_keys=True, separators=(",", ":")).encode()
     key = hashlib.sha256(blob).hexdigest()[:24]
-    return Task(key=key, backend=backend, case=case.to_dict(), spec_path=spec_path, plugin=plugin,
+    # the task carries absolute paths (wind files, controller library and input file) so that it runs from any
+    # folder or worker; the key keeps the case as written
+    return Task(key=key, backend=backend, case=case.to_dict(resolved=True), spec_path=spec_path, plugin=plugin,
                 label=label or f"{backend}/{case.name}", identity=identity)
 
 
