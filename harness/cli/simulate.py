@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import click
 
@@ -32,7 +33,10 @@ def backends_cmd() -> None:
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def simulate(backend_name: str, case: str | None, deck: str | None, spec_path: str | None, out: str,
              tmax: float | None, options: tuple[str, ...], quiet: bool) -> None:
-    """Run one backend on one case and write an OpenFAST-style .out file."""
+    """Run one backend on one case and write an OpenFAST-style .out file.
+
+    A controller DLL's own files (ROSCO's debug file X.RO.dbg for --out X.out) are written beside the
+    output file, never beside the controller's input file."""
     from harness.results import write_out
     from harness.run.inputs import resolve_inputs
     from harness.run.runner import run_backend
@@ -41,8 +45,13 @@ def simulate(backend_name: str, case: str | None, deck: str | None, spec_path: s
     if tmax is not None:
         case_ = case_.with_sim(tmax=tmax)
     extra = parse_key_values(options)
+    target = Path(out)
+    if not target.parent.is_dir():
+        raise KanewtError(f"{target.parent}: output folder of --out does not exist")
+    stem = target.name[: -len(".out.gz")] if target.name.endswith(".out.gz") else target.stem
     t0 = time.perf_counter()
-    result = run_backend(backend_name, spec_, case_, quiet=quiet, extra=extra)
+    result = run_backend(backend_name, spec_, case_, quiet=quiet, extra=extra, output_dir=target.parent,
+                         output_stem=stem)
     path = write_out(result, out)
     click.echo(f"{backend_name} on {case_.name}: {case_.sim.tmax:g} s simulated in "
                f"{result.metadata.get('wall_time_s', time.perf_counter() - t0):.2f} s wall; wrote {path}")

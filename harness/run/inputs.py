@@ -1,8 +1,8 @@
 """The turbine and the case a command runs on: one place that resolves ``--spec``, ``--deck`` and ``--case``.
 
 A turbine comes from the embedded default, a kanewt turbine folder or ``turbine.toml`` (``--spec``), or an
-OpenFAST deck (``--deck``), and is validated; a case is a built-in name or a case file, or the deck's own
-case when a deck is given without one.
+OpenFAST deck (``--deck``), and is validated; a case is a built-in name, a case file or the name of a user or
+shared reference (its ``case.json``), or the deck's own case when a deck is given without one.
 """
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ from pathlib import Path
 
 from harness.errors import KanewtError
 from harness.spec import default_spec
-from harness.spec.cases import Case, case_from_deck, get_case
+from harness.spec.cases import Case, builtin_case_names, case_from_deck, get_case
 from harness.spec.model import TurbineSpec
 
-__all__ = ["load_spec", "resolve_inputs"]
+__all__ = ["load_spec", "named_case", "resolve_inputs"]
 
 
 def load_spec(path: str | Path | None = None, deck: str | Path | None = None) -> TurbineSpec:
@@ -32,13 +32,24 @@ def load_spec(path: str | Path | None = None, deck: str | Path | None = None) ->
     return default_spec()
 
 
+def named_case(name: str | Path) -> Case:
+    """A case file, a built-in case, or the case of a user or shared reference of that name (its case.json,
+    :func:`harness.results.library.find_case`: e.g. ``rosco_16ms`` of ``../shared/reference/openfast``)."""
+    text = str(name)
+    if Path(text).suffix.lower() in (".toml", ".json") or text in builtin_case_names():
+        return get_case(text)
+    from harness.results.library import find_case
+
+    return find_case(text)
+
+
 def resolve_inputs(case: str | None, deck: str | Path | None = None,
                    spec_path: str | Path | None = None) -> tuple[TurbineSpec, Case]:
     """The turbine and the case named on the command line (a deck also supplies its own case when ``case``
     is None)."""
     spec = load_spec(spec_path, deck)
     if case is not None:
-        return spec, get_case(case)
+        return spec, named_case(case)
     if deck is None:
         raise KanewtError("give --case NAME_OR_FILE (or --deck FILE.fst to use the deck's own case)")
     from harness.deck.reader import read_deck
