@@ -12,11 +12,14 @@ from harness.physics.aero.bem import BEMOptions, bem_solve
 from harness.physics.aero.bem_reference import bem_solve_reference
 from harness.physics.aero.rotor import RotorAero, RotorState, SteadyWind, rigid_rotor_geometry
 from harness.physics.mapping import lump_line_loads, transfer_line_loads
+from harness.spec.cases import get_case
 
 # ElastoDyn.dat of the NREL 5MW deck
 TIP, HUB, PRECONE, TILT, OVERHANG = 63.0, 1.5, -2.5, -5.0, -5.0191
 HUB_HEIGHT = 87.6 + 1.96256 + OVERHANG * np.sin(np.deg2rad(TILT))  # TowerHt + Twr2Shft + OverHang c1.z
 RPM, WIND = 12.1, 11.4
+#: AeroDyn BlOutNd of the OpenFAST reference runs (the built-in cases' [outputs] blade_nodes)
+OUT_NODES = get_case("rigid_rated_aero").outputs.blade_nodes
 #: the compiled solve and the numpy reference (same arguments and result)
 SOLVERS = {"numba": bem_solve, "numpy": bem_solve_reference}
 
@@ -33,6 +36,7 @@ def _rotor(backend: str = "numba") -> RotorAero:
         hub_radius=HUB,
         options=BEMOptions(),
         solver=SOLVERS[backend],
+        out_nodes=OUT_NODES,
     )
 
 

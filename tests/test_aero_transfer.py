@@ -28,7 +28,10 @@ def test_load_map_conserves_force_and_moment() -> None:
     assert np.allclose((np.cross(p_struct, fs) + ms).sum(0) * bp.dr, total_m, rtol=1e-12, atol=1e-7)
     # OpenFAST's augmented mesh: lumping on the union of aero and structural spans, then nearest node
     aug = lmap.span_aug
-    assert set(bp.r_nodes[(bp.r_nodes > span[0]) & (bp.r_nodes < span[-1])]) <= set(aug)
+    inside = bp.r_nodes[(bp.r_nodes > span[0]) & (bp.r_nodes < span[-1])]
+    assert np.all(np.min(np.abs(inside[:, None] - aug[None]), axis=1) <= 1e-12 * span[-1])
+    new = inside[np.min(np.abs(inside[:, None] - span[None]), axis=1) > 1e-9]  # 30.75 m is an AeroDyn node
+    assert aug.size == span.size + new.size and np.all(np.diff(aug) > 0)
     p_aug = lmap.interp @ p_aero
     f_aug_pt, _ = lump_line_loads(p_aug, lmap.interp @ f, lmap.interp @ m, lengths=np.diff(aug))
     near = np.argmin(np.abs(aug[:, None] - bp.r_nodes[None]), axis=1)

@@ -332,11 +332,13 @@ class BeamBlades:
         pos = np.empty((nb, nn, 3))
         vel = np.empty((nb, nn, 3))
         rot = np.empty((nb, nn, 3))
+        omega = np.empty((nb, nn, 3))
         pitched = np.empty((nb, 3, 3))
         for k, nodes in enumerate(self.nodes):
             mats = np.array([mbs.GetNodeOutput(n, ov.RotationMatrix, cur) for n in nodes]).reshape(nn, 3, 3)
             pos[k] = [mbs.GetNodeOutput(n, ov.Position, cur) for n in nodes]
             vel[k] = [mbs.GetNodeOutput(n, ov.Velocity, cur) for n in nodes]
+            omega[k] = [mbs.GetNodeOutput(n, ov.AngularVelocity, cur) for n in nodes]
             axes = self.sections.node_axes
             r_j = mats[0] @ axes[0].T                                # current undeflected pitched frame
             rel = mats @ np.swapaxes(r_j @ axes, -1, -2)       # elastic rotation of each node, inertial axes
@@ -346,7 +348,7 @@ class BeamBlades:
         coned = pitched @ frames.coned_from_pitched(self.model.init.pitch).T
         apex, xs, speed = hub_motion(mbs, self.model.hub, ov, cur)
         return BladeKinematics(span=self.span, positions=pos, velocities=vel, rotvec=rot, pitched=pitched,
-                               coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed)
+                               coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed, omega=omega)
 
     def load_spans(self) -> tuple[np.ndarray, np.ndarray]:
         """All beam nodes carry loads: their spans and tributary lengths (half elements at root and tip)."""

@@ -5,9 +5,12 @@ Scheme (loose coupling, the state at the start of step n drives the loads held o
 
 1. blade line-mesh motion from the Exudyn state (:meth:`ModalBlades.kinematics` /
    :meth:`BeamBlades.kinematics`): root, structural nodes, tip;
-2. AeroDyn-node motion by linear interpolation in undeflected span (OpenFAST's line-to-line motion mapping):
-   positions, velocities and the elastic rotation vector; the node frame is the coned frame i rotated by that
-   rotation (ElastoDyn's n frame without pitch and twist, the frame :class:`harness.physics.aero.RotorState` wants);
+2. AeroDyn-node motion by OpenFAST's Line2-to-Line2 motion mapping (:class:`harness.physics.mapping.Line2MotionMap`):
+   positions and velocities of the two mesh nodes of the node's element, each with its rotated arm to the
+   AeroDyn node (span difference and the aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC``), weighted
+   linearly in undeflected span; the elastic rotation vector interpolated linearly, and the node frame the
+   coned frame i rotated by it (ElastoDyn's n frame without pitch and twist, the frame
+   :class:`harness.physics.aero.RotorState` wants);
 3. ``RotorAero.evaluate`` (BEM with the previous step's inflow angles as warm start);
 4. line loads -> structural point loads with the shared :class:`harness.physics.mapping.LineToPointMap`
    (OpenFAST's Line2-to-Point load mapping: augmented line mesh, lumping, nearest node with transfer moment;
@@ -39,14 +42,15 @@ from harness.spec.model import TurbineSpec
 
 
 def load_aero(spec: TurbineSpec, case: Case) -> tuple[Any, Any]:
-    """The shared rotor aerodynamics and wind of ``case`` (``harness.physics.aero.from_spec``)."""
+    """The shared rotor aerodynamics (with the case's output nodes) and wind of ``case``
+    (``harness.physics.aero.from_spec``)."""
     try:
         from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
     except ImportError as exc:
         raise CaseError(f"exudyn: case {case.name} needs aerodynamics, but the shared set-up "
                         f"harness.physics.aero.from_spec (rotor_aero_from_spec, wind_from_case) is not available: "
                         f"{exc}") from exc
-    return rotor_aero_from_spec(spec), wind_from_case(case)
+    return rotor_aero_from_spec(spec, case), wind_from_case(case, spec)
 
 
 @dataclass
@@ -65,7 +69,8 @@ class StepLoads:
     records: dict[float, dict[str, float]] = field(default_factory=dict)
     load_map: Any = None
     load_dr: np.ndarray | None = None
-    _w: np.ndarray | None = None
+    offsets: np.ndarray | None = None
+    _motion: Any = None
 
     @classmethod
     def create(cls, model: Any, spec: TurbineSpec, case: Case) -> StepLoads:
@@ -73,12 +78,14 @@ class StepLoads:
 
         out = cls(model=model, dt_out=case.sim.dt_out)
         if case.aero_enabled:
+            from harness.physics.aero.from_spec import aero_centre_offsets
             from harness.physics.mapping import LineToPointMap
 
             out.aero, out.wind = load_aero(spec, case)
             out.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
+            out.offsets = aero_centre_offsets(spec)
             span, dr = model.blades.load_spans()
-            out.load_map = LineToPointMap(out.span_ad, span, dr)
+            out.load_map = LineToPointMap(out.span_ad, span, dr, out.offsets)
             out.load_dr = dr
             model.blades.add_aero_loads()
         out.torque_fn = generator_torque_fn(spec, case.vscontrl)
@@ -95,14 +102,15 @@ class StepLoads:
     def rotor_state(self, kin: Any) -> Any:
         """:class:`harness.physics.aero.RotorState` at AeroDyn's nodes from the blade line-mesh motion."""
         from harness.physics.aero.rotor import RotorState
-        from harness.physics.mapping import line2_interpolation_matrix
+        from harness.physics.mapping import Line2MotionMap
 
-        if self._w is None:
-            self._w = line2_interpolation_matrix(kin.span, self.span_ad)
-        w = self._w
-        pos = np.einsum("jm,kmx->kjx", w, kin.positions)
-        vel = np.einsum("jm,kmx->kjx", w, kin.velocities)
-        rot = np.einsum("jm,kmx->kjx", w, kin.rotvec)
+        if self._motion is None:
+            self._motion = Line2MotionMap(kin.span, self.span_ad, self.offsets)
+        motion = self._motion
+        pitched_nodes = np.swapaxes(frames.exp_rotations(kin.rotvec) @ kin.pitched[:, None], -1, -2)
+        pos = motion.positions(kin.positions, pitched_nodes)
+        vel = motion.velocities(pos, kin.positions, kin.velocities, kin.omega)
+        rot = np.einsum("jm,kmx->kjx", motion.matrix, kin.rotvec)
         nb = pos.shape[0]
         node_frames = np.swapaxes(frames.exp_rotations(rot) @ kin.coned[:, None], -1, -2)
         root = np.transpose(kin.coned, (0, 2, 1))
@@ -151,7 +159,8 @@ class StepLoads:
         if not self.records:
             return {}, {}
         keys = list(next(iter(self.records.values())).keys())
-        units = {**aero_output_units(), **GENERATOR_UNITS}
+        n_out = 0 if self.aero is None else len(self.aero.out_nodes)
+        units = {**aero_output_units(n_out), **GENERATOR_UNITS}
         ch: dict[str, np.ndarray] = {}
         rows = []
         for t in times:

@@ -54,7 +54,8 @@ class BladeKinematics:
     relative to the undeflected pitched frame, inertial components; ``span`` (M,) undeflected span (m);
     ``pitched`` and ``coned`` (B, 3, 3) the undeflected pitched (columns j1, j2, j3) and coned (i1, i2, i3)
     frames at the root; ``apex`` (3,), ``shaft_axis`` (3,), ``rotor_speed`` (rad/s); ``q`` (B, n_modes) the
-    modal coordinates (modal blades only, else None).
+    modal coordinates (modal blades only, else None); ``omega`` (B, M, 3) the angular velocities of the
+    mesh nodes' sections (rad/s, inertial; ElastoDyn's ``AngVelEM``).
     """
 
     span: np.ndarray
@@ -67,6 +68,7 @@ class BladeKinematics:
     shaft_axis: np.ndarray
     rotor_speed: float
     q: np.ndarray | None = None
+    omega: np.ndarray | None = None
 
 
 @dataclass
@@ -162,12 +164,13 @@ class ModalBlades:
             mbs.SetObjectParameter(obj, "stiffnessMatrix", mat)
 
     def kinematics(self) -> BladeKinematics:
-        """Positions, velocities and elastic rotations of the blade line mesh (root, 17 nodes, tip).
+        """Positions, velocities and elastic rotations of the blade line mesh (root, BldNodes nodes, tip).
 
         Node J of blade k: ``p = r_0 + A (x_J + (Phi_J q) j1 + (Psi_J q) j2 - 1/2 q^T S_J q j3)`` with
         ElastoDyn's axial reduction S (so the aerodynamic nodes move as ElastoDyn's do),
         ``v = v_0 + omega x (p - r_0) + A (Phi_J qd, Psi_J qd, -q^T S_J qd)``; elastic rotation
-        ``A (-Psi'_J q, Phi'_J q, 0)`` (PAngVelEM, ED.f90:6979-6987).
+        ``A (-Psi'_J q, Phi'_J q, 0)`` and the section's angular velocity ``omega + A (-Psi'_J qd, Phi'_J qd,
+        0)`` (PAngVelEM, ED.f90:6979-6987).
         """
         import exudyn as exu
 
@@ -195,24 +198,25 @@ class ModalBlades:
         vel = v0[:, None] + frames.cross(w[:, None], rel) + v1[..., None] * j1 + v2[..., None] * j2 \
             + v3[..., None] * j3
         rot = -(q @ dpsi)[..., None] * j1 + (q @ dphi)[..., None] * j2
+        omega = w[:, None] - (qd @ dpsi)[..., None] * j1 + (qd @ dphi)[..., None] * j2
         pitched = a
         coned = a @ frames.coned_from_pitched(self.model.init.pitch).T
         apex, xs, speed = hub_motion(mbs, self.model.hub, ov, cur)
         return BladeKinematics(span=span, positions=pos, velocities=vel, rotvec=rot, pitched=pitched,
-                               coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed, q=q)
+                               coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed, q=q, omega=omega)
 
     def load_spans(self) -> tuple[np.ndarray, np.ndarray]:
-        """Undeflected spans (17,) of the load-carrying nodes (ElastoDyn's element centres) and their element
-        lengths (17,)."""
+        """Undeflected spans (BldNodes,) of the load-carrying nodes (ElastoDyn's element centres) and their
+        element lengths (BldNodes,)."""
         bp = self.model.params.blade
         return bp.r_nodes.copy(), np.full(bp.r_nodes.size, bp.dr)
 
     def structural_nodes(self, kin: BladeKinematics) -> np.ndarray:
-        """Current positions (B, 17, 3) of the load-carrying nodes."""
+        """Current positions (B, BldNodes, 3) of the load-carrying nodes."""
         return kin.positions[:, 1:-1]
 
     def apply_point_loads(self, kin: BladeKinematics, forces: np.ndarray, moments: np.ndarray) -> None:
-        """Apply point forces/moments (B, 17, 3) (N, N m, inertial) at the blade nodes.
+        """Apply point forces/moments (B, BldNodes, 3) (N, N m, inertial) at the blade nodes.
 
         Their virtual work on the FFRF coordinates: the resultant ``sum F_J`` at the floating frame, the
         moment ``sum (p_J - r_0) x F_J + M_J`` about it, and the modal forces

@@ -8,8 +8,13 @@ interpolation kane_native uses, so both see the aerodynamics at the same points.
 ``i1 = R.x`` (out of plane, downwind), ``i2 = i3 x i1`` (in plane, opposite to the blade's motion),
 ``i3 = e_k`` (along the blade), identical at every node of a blade (no elastic slopes, no cone, no tilt);
 the pitch is the case's BlPitch for the aerodynamics only (structurally the blades are unpitched).
+AeroDyn's aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC`` (given at zero pitch) sit along the pitched
+frame's ``j1 = cos(p) i1 - sin(p) i2`` and ``j2 = sin(p) i1 + cos(p) i2`` and move with the rotor's angular
+velocity: ``p_j += BlCrvAC_j j1 + BlSwpAC_j j2``, ``v_j += omega x (BlCrvAC_j j1 + BlSwpAC_j j2)``, which is
+OpenFAST's Line2-to-Line2 motion mapping (:class:`harness.physics.mapping.Line2MotionMap`) for a line whose
+node frames do not rotate elastically.
 
-Generalized aerodynamic forces: the AeroDyn line loads are mapped onto the 17 structural nodes with
+Generalized aerodynamic forces: the AeroDyn line loads are mapped onto the BldNodes structural nodes with
 :class:`harness.physics.mapping.LineToPointMap` (force- and moment-conserving, as for kane_native) and
 projected with the model's partial velocities ``v_r`` of the structural nodes and the partial angular
 velocities ``w_r`` of the rotor frame (the blade elements do not rotate elastically):
@@ -23,7 +28,7 @@ import numpy as np
 from backends.reduced.model import ReducedModel
 from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
 from harness.physics.aero.channels import aero_output_units as output_units
-from harness.physics.aero.from_spec import rotor_aero_from_spec, wind_from_case
+from harness.physics.aero.from_spec import aero_centre_offsets, rotor_aero_from_spec, wind_from_case
 from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, SteadyWind, WarmStart
 from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
 from harness.spec.cases import Case
@@ -38,8 +43,8 @@ class ReducedAero:
         self, model: ReducedModel, spec: TurbineSpec, case: Case, aero: RotorAero | None = None
     ) -> None:
         self.model = model
-        self.aero = aero or rotor_aero_from_spec(spec)
-        self.wind: SteadyWind = wind_from_case(case)
+        self.aero = aero or rotor_aero_from_spec(spec, case)
+        self.wind: SteadyWind = wind_from_case(case, spec)
         self.pitch = np.full(3, np.deg2rad(case.initial.BlPitch))
         bp = model.params.blade
         self.span_ad = np.asarray(spec.aero_blade.BlSpn, dtype=float)
@@ -48,7 +53,8 @@ class ReducedAero:
         self.span_st = bp.r_nodes
         self.flap_st = bp.phi[0]
         self.dr = bp.dr
-        self.load_map = LineToPointMap(self.span_ad, bp.r_nodes, np.full(bp.r_nodes.size, bp.dr))
+        self.offsets = aero_centre_offsets(spec)
+        self.load_map = LineToPointMap(self.span_ad, bp.r_nodes, np.full(bp.r_nodes.size, bp.dr), self.offsets)
         self.warm: WarmStart | None = None
         self.last: RotorResult | None = None
 
@@ -56,10 +62,18 @@ class ReducedAero:
         m = self.model
         pos, vel, _ = m.blade_points(q, u, t, self.span_ad, self.flap_ad)
         dcm, omega, _, apex = m.rotor(q, u, t)
+        frames = self.blade_frames(dcm, pos.shape[1])
+        if self.offsets.any():
+            cp, sp = np.cos(self.pitch)[:, None, None], np.sin(self.pitch)[:, None, None]
+            j1 = cp * frames[..., 0, :] - sp * frames[..., 1, :]
+            j2 = sp * frames[..., 0, :] + cp * frames[..., 1, :]
+            arm = self.offsets[None, :, 0, None] * j1 + self.offsets[None, :, 1, None] * j2
+            pos = pos + arm
+            vel = vel + np.cross(omega, arm)
         return RotorState(
             positions=pos,
             velocities=vel,
-            frames=self.blade_frames(dcm, pos.shape[1]),
+            frames=frames,
             pitch=self.pitch,
             hub_position=apex,
             shaft_axis=dcm[0],
@@ -96,7 +110,7 @@ class ReducedAero:
         self, q: np.ndarray, u: np.ndarray, t: float, f_st: np.ndarray, m_st: np.ndarray
     ) -> np.ndarray:
         """``Q_r = sum_kn (F_kn . v_r(k, n) + M_kn . w_r) dR`` (5,) for loads per unit length ``f_st``,
-        ``m_st`` (3, 17, 3) (N/m, N m/m, IEC) at the structural blade nodes."""
+        ``m_st`` (3, BldNodes, 3) (N/m, N m/m, IEC) at the structural blade nodes."""
         _, _, v_r = self.model.blade_points(q, u, t, self.span_st, self.flap_st)
         _, _, w_r, _ = self.model.rotor(q, u, t)
         return (np.einsum("knrx,knx->r", v_r, f_st) + w_r @ m_st.sum(axis=(0, 1))) * self.dr
@@ -106,6 +120,6 @@ class ReducedAero:
         res = self.last
         assert res is not None
         out = {k: float(v) for k, v in res.rotor.items() if k in AERO_UNITS}
-        units = output_units()
+        units = output_units(len(self.aero.out_nodes))
         out.update({k: v for k, v in res.node_channels((0,)).items() if k in units})
         return out

@@ -147,7 +147,7 @@ def simulate(
         x = stepper.step(n, t, x, xdot, rhs)
         _check(x, n + 1, t + dt)
     names = list(rows[0])
-    units = {**STRUCT_UNITS, **output_units()}
+    units = {**STRUCT_UNITS, **output_units(len(case.outputs.blade_nodes))}
     data = np.array([[r[nm] for nm in names] for r in rows])
     ignored = [k for k in ("IPDefl",) if getattr(case.initial, k) != 0.0]
     meta = {

@@ -8,13 +8,16 @@ at span ``x`` is projected onto the source element ``[x_e, x_{e+1}]`` that conta
 coordinate ``xi = (x - x_e) / (x_{e+1} - x_e)``; a nodal field ``u`` (displacement, velocity, small
 rotation) moves as ``u(x) = (1 - xi) u_e + xi u_{e+1}``, i.e. ``u_dst = W u_src`` with one row of ``W`` per
 destination node holding ``1 - xi`` and ``xi``. OpenFAST accepts a node beyond the ends only within
-7.5 mm and then maps it to the end node; here ``xi`` is clamped to ``[0, 1]`` likewise.
+7.5 mm and then maps it to the end node; here ``xi`` is clamped to ``[0, 1]`` likewise. Positions and
+velocities carry the rotation of the arm from each source node to the destination node, which includes the
+aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC`` of AeroDyn's nodes (:class:`Line2MotionMap`).
 
 Load mapping (:class:`LineToPointMap`; ``CreateLoadMap_L2_to_P`` and ``Transfer_Loads_Line2_to_Point``),
 found once in the reference configuration as ``MeshMapCreate`` does:
 
-1. the source line mesh is *augmented* with nodes at the projections of the destination nodes onto it
-   (``Create_Augmented_Ln2_Src_Mesh``), the line loads there interpolated linearly;
+1. the source line mesh is *augmented* with nodes at the projections of the destination nodes onto its
+   elements (``Create_Augmented_Ln2_Src_Mesh``; in 3-D, so with aerodynamic-centre offsets the projection
+   is onto the offset line), the line loads there interpolated linearly;
 2. the piecewise-linear loads are lumped onto the augmented nodes (:func:`lump_line_loads`,
    ``Lump_Line2_to_Point``): on element ``(j, j+1)`` of length ``L``,
    ``F_j += L/6 (2 f_j + f_{j+1})``, ``F_{j+1} += L/6 (f_j + 2 f_{j+1})`` (likewise the moments ``m``),
@@ -25,7 +28,9 @@ found once in the reference configuration as ``MeshMapCreate`` does:
    (``CreateMapping_NearestNeighbor``, point-to-point transfer).
 
 ElastoDyn then divides its point loads by the element lengths (``BladePtLoads / DRNodes``) to get loads per
-unit length. Lengths ``L`` are the reference spans' differences. Units: spans and positions m, forces N
+unit length. Lengths ``L`` are the reference element lengths (3-D distances of the reference node
+positions, ``det_jac`` of ModMesh.f90 MeshCommit; the spans' differences when the nodes lie on the pitch
+axis). Units: spans and positions m, forces N
 (N/m per unit length), moments N m (N m/m).
 """
 
@@ -36,8 +41,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from harness.errors import KanewtError
 
-__all__ = ["Line2Lumping", "LineToPointMap", "MeshMappingError", "line2_interpolation_matrix", "lump_line_loads",
-           "transfer_line_loads"]
+__all__ = ["Line2Lumping", "Line2MotionMap", "LineToPointMap", "MeshMappingError", "line2_interpolation_matrix",
+           "lump_line_loads", "transfer_line_loads"]
 
 FloatArray = NDArray[np.float64]
 
@@ -132,17 +137,69 @@ def lump_line_loads(
     return Line2Lumping(length)(np.broadcast_to(p, shape), np.broadcast_to(f, shape), np.broadcast_to(m, shape))
 
 
-class LineToPointMap:
-    """Line loads at spans ``aero_span`` (N,) onto structural nodes at ``struct_span`` (M,) with element
-    lengths ``struct_dr`` (M,) (m): OpenFAST's Line2-to-Point load mapping, precomputed (module docstring).
+def _reference_points(span: FloatArray, offset: ArrayLike | None, what: str) -> FloatArray:
+    """Reference positions (N, 3) in the local blade frame of nodes at ``span`` (N,) with the offsets
+    ``offset`` (N, 2) normal to the pitch axis (``BlCrvAC``, ``BlSwpAC``; None = on the axis): rows
+    ``(offset_1, offset_2, span)`` (AeroDyn.f90 Init_u, ``positionL``)."""
+    pts = np.zeros((span.size, 3))
+    pts[:, 2] = span
+    if offset is not None:
+        o = np.asarray(offset, dtype=float)
+        if o.shape != (span.size, 2) or not np.all(np.isfinite(o)):
+            raise MeshMappingError(f"{what}: offsets must be finite with shape ({span.size}, 2), found {o.shape}")
+        pts[:, :2] = o
+    return pts
 
-    ``interp`` (N_aug, N) is the :func:`line2_interpolation_matrix` onto the augmented spans ``span_aug``;
-    ``lumping`` the :class:`Line2Lumping` of the augmented mesh; ``near`` the nearest structural node of
-    every augmented node; ``gather_per_length`` (M, N_aug) sums the lumped loads onto their structural
-    nodes and divides by ``struct_dr``.
+
+#: OpenFAST's tolerances of the augmented mesh in a double-precision build (ModMesh_Mapping.f90
+#: Create_Augmented_Ln2_Src_Mesh ``TOL = sqrt(epsilon)``; ModMesh_Types.f90 ``MIN_LINE2_ELEMENT_LENGTH``).
+AUGMENT_TOL = float(np.sqrt(np.finfo(float).eps))
+MIN_LINE2_ELEMENT_LENGTH = float(np.sqrt(np.finfo(float).eps))
+
+
+def _augmented_line(p_src: FloatArray, q_dst: FloatArray) -> FloatArray:
+    """``Create_Augmented_Ln2_Src_Mesh`` for point destinations: the interpolation matrix (N_aug, N) of the
+    augmented source line (reference positions ``p_src`` (N, 3)), in order along the line. Every destination
+    point ``q_dst`` (M, 3) whose projection onto a source element, ``xi = (q - p_e).(p_{e+1} - p_e) /
+    |p_{e+1} - p_e|^2``, lies strictly inside it (``TOL < xi < 1 - TOL``) adds a node there, unless it
+    would make an element shorter than ``MIN_LINE2_ELEMENT_LENGTH``."""
+    n = p_src.shape[0]
+    rows: list[tuple[int, float]] = []
+    for e in range(n - 1):
+        rows.append((e, 0.0))
+        d = p_src[e + 1] - p_src[e]
+        length = float(np.linalg.norm(d))
+        xi = (q_dst - p_src[e]) @ d / (length * length)
+        last = 0.0
+        for x in np.sort(xi[(xi > AUGMENT_TOL) & (xi < 1.0 - AUGMENT_TOL)]):
+            if (x - last) * length >= MIN_LINE2_ELEMENT_LENGTH and (1.0 - x) * length >= MIN_LINE2_ELEMENT_LENGTH:
+                rows.append((e, float(x)))
+                last = float(x)
+    rows.append((n - 2, 1.0))
+    interp = np.zeros((len(rows), n))
+    for i, (e, x) in enumerate(rows):
+        interp[i, e] += 1.0 - x
+        interp[i, e + 1] += x
+    return interp
+
+
+class LineToPointMap:
+    """Line loads at the nodes of a line mesh (spans ``aero_span`` (N,), optionally off the pitch axis by
+    ``aero_offset`` (N, 2): ``BlCrvAC``, ``BlSwpAC``) onto structural point nodes on the pitch axis at
+    ``struct_span`` (M,) with element lengths ``struct_dr`` (M,) (m): OpenFAST's Line2-to-Point load mapping,
+    precomputed in the reference configuration (module docstring).
+
+    ``interp`` (N_aug, N) gives the augmented nodes (the source nodes and the projections of the structural
+    nodes onto the source elements, :func:`_augmented_line`) from the source nodes; ``lumping`` is the
+    :class:`Line2Lumping` with the augmented elements' reference lengths (3-D: with offsets the elements are
+    longer than their span); ``near`` the nearest structural node of every augmented node (reference
+    distance, ``CreateMapping_NearestNeighbor``); ``gather_per_length`` (M, N_aug) sums the lumped loads
+    onto their structural nodes and divides by ``struct_dr``. The moment of a load about its structural
+    node, ``(p_aug - p_struct) x F``, uses the current positions and so includes the offsets' arms.
     """
 
-    def __init__(self, aero_span: ArrayLike, struct_span: ArrayLike, struct_dr: ArrayLike) -> None:
+    def __init__(self, aero_span: ArrayLike, struct_span: ArrayLike, struct_dr: ArrayLike,
+                 aero_offset: ArrayLike | None = None) -> None:
         s = np.asarray(aero_span, dtype=float)
         r = np.asarray(struct_span, dtype=float)
         dr = np.asarray(struct_dr, dtype=float)
@@ -150,14 +207,16 @@ class LineToPointMap:
             raise MeshMappingError("LineToPointMap: aero spans must be strictly increasing")
         if dr.shape != r.shape or np.any(dr <= 0):
             raise MeshMappingError("LineToPointMap: structural element lengths must be positive, one per node")
-        inside = r[(r > s[0]) & (r < s[-1])]
-        s_aug = np.unique(np.concatenate([s, inside]))
-        self.span_aug = s_aug
-        self.interp = line2_interpolation_matrix(s, s_aug)
-        self.lumping = Line2Lumping(np.diff(s_aug))
-        self.near = np.argmin(np.abs(s_aug[:, None] - r[None, :]), axis=1)
-        gather = np.zeros((r.size, s_aug.size))
-        gather[self.near, np.arange(s_aug.size)] = 1.0
+        p_ref = _reference_points(s, aero_offset, "LineToPointMap")
+        q_ref = _reference_points(r, None, "LineToPointMap")
+        self.interp = _augmented_line(p_ref, q_ref)
+        p_aug = self.interp @ p_ref
+        self.span_aug = p_aug[:, 2]
+        self.lumping = Line2Lumping(np.linalg.norm(np.diff(p_aug, axis=0), axis=1))
+        dist = np.linalg.norm(p_aug[:, None, :] - q_ref[None, :, :], axis=-1)
+        self.near = np.argmin(dist, axis=1)
+        gather = np.zeros((r.size, p_aug.shape[0]))
+        gather[self.near, np.arange(p_aug.shape[0])] = 1.0
         self.gather_per_length = gather / dr[:, None]
 
     def __call__(self, p_aero: FloatArray, f_line: FloatArray, m_line: FloatArray, p_struct: FloatArray
@@ -168,6 +227,56 @@ class LineToPointMap:
         f_pt, m_pt = self.lumping(p_aug, self.interp @ f_line, self.interp @ m_line)
         m_pt += _cross(p_aug - p_struct[..., self.near, :], f_pt)
         return self.gather_per_length @ f_pt, self.gather_per_length @ m_pt
+
+
+class Line2MotionMap:
+    """OpenFAST's Line2-to-Line2 motion mapping from a straight structural line mesh (reference spans
+    ``src_span`` (M,) along the pitch axis) onto destination nodes at spans ``dst_span`` (N,), optionally off
+    the axis by ``dst_offset`` (N, 2) (AeroDyn's ``BlCrvAC``, ``BlSwpAC``, in the blade frame at zero pitch).
+
+    ``Transfer_Motions_Line2_to_Point`` (ModMesh_Mapping.f90), with the destination node projected onto the
+    source element ``(a, b)`` that holds its span (shape functions ``w_a = 1 - xi``, ``w_b = xi``, as in
+    :func:`line2_interpolation_matrix`): the displaced position is
+
+        ``x_D = sum_n w_n [x_n + R_n (p_D - p_n)]``,
+
+    ``x_n`` the current position of source node ``n``, ``R_n`` its rotation from the reference
+    configuration and ``p_D - p_n`` the reference arm from the source node to the destination node. In the
+    local blade frame the arm is ``(BlCrvAC, BlSwpAC, BlSpn - s_n)``, so ``R_n (p_D - p_n) = G_n^T arm``
+    with ``G_n`` the current frame of node ``n`` (rows: the pitched, deflected axes j1 (out of plane, the
+    direction of BlCrvAC), j2 (in plane, BlSwpAC), j3 (along the blade); ElastoDyn's n frame without the
+    structural twist). The velocity is ``v_D = sum_n w_n [v_n + omega_n x (x_D - x_n)]`` with the source
+    nodes' angular velocities ``omega_n``. Units: m, m/s, rad/s.
+    """
+
+    def __init__(self, src_span: ArrayLike, dst_span: ArrayLike, dst_offset: ArrayLike | None = None) -> None:
+        xs = np.asarray(src_span, dtype=float)
+        xd = np.asarray(dst_span, dtype=float)
+        self.matrix = line2_interpolation_matrix(xs, xd)
+        idx = np.clip(np.searchsorted(xs, xd, side="right") - 1, 0, xs.size - 2)
+        self.nodes = np.stack([idx, idx + 1], axis=1)                                # (N, 2)
+        self.weights = self.matrix[np.arange(xd.size)[:, None], self.nodes]          # (N, 2)
+        arm = np.zeros((xd.size, 2, 3))
+        arm[..., :2] = _reference_points(xd, dst_offset, "Line2MotionMap")[:, None, :2]
+        arm[..., 2] = xd[:, None] - xs[self.nodes]
+        self.arms = arm
+        self.has_offsets = bool(np.any(arm[..., :2] != 0.0))
+
+    def positions(self, src_pos: FloatArray, src_frames: FloatArray) -> FloatArray:
+        """Destination positions (..., N, 3) from the source positions (..., M, 3) and frames
+        (..., M, 3, 3) (rows j1, j2, j3, class docstring)."""
+        x = src_pos[..., self.nodes, :]                                              # (..., N, 2, 3)
+        g = src_frames[..., self.nodes, :, :]                                        # (..., N, 2, 3, 3)
+        x = x + np.einsum("nak,...nakx->...nax", self.arms, g)
+        return np.einsum("na,...nax->...nx", self.weights, x)
+
+    def velocities(self, dst_pos: FloatArray, src_pos: FloatArray, src_vel: FloatArray, src_omega: FloatArray
+                   ) -> FloatArray:
+        """Destination velocities (..., N, 3) at the destination positions ``dst_pos`` (..., N, 3) from the
+        source positions, velocities and angular velocities (..., M, 3)."""
+        rel = dst_pos[..., :, None, :] - src_pos[..., self.nodes, :]
+        v = src_vel[..., self.nodes, :] + _cross(src_omega[..., self.nodes, :], rel)
+        return np.einsum("na,...nax->...nx", self.weights, v)
 
 
 def _as_points(s: ArrayLike, axis: FloatArray, what: str) -> FloatArray:

@@ -153,9 +153,10 @@ class Airfoil:
 @dataclass
 class AeroBlade:
     BlSpn: np.ndarray = arr("m", "span of the node from the blade root along the pitch axis")
-    BlCrvAC: np.ndarray = arr("m", "out-of-plane offset of the aerodynamic centre (must be 0)")
-    BlSwpAC: np.ndarray = arr("m", "in-plane offset of the aerodynamic centre (must be 0)")
-    BlCrvAng: np.ndarray = arr("deg", "curvature angle (must be 0)")
+    BlCrvAC: np.ndarray = arr("m", "out-of-plane offset of the aerodynamic centre at zero pitch (positive downwind)")
+    BlSwpAC: np.ndarray = arr("m", "in-plane offset of the aerodynamic centre at zero pitch (positive opposite "
+                                   "to the rotation)")
+    BlCrvAng: np.ndarray = arr("deg", "curvature angle of the node orientation (about the blade's in-plane axis)")
     BlTwist: np.ndarray = arr("deg", "aerodynamic twist")
     BlChord: np.ndarray = arr("m", "chord")
     BlAFID: np.ndarray = arr("-", "airfoil id (1-based index into the airfoil list)")

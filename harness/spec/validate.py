@@ -5,11 +5,9 @@ Each rule names the field and what was expected, e.g.
 (ElastoDyn_IO ValidatePrimaryData, ValidateBladeData, ValidateModeShapeCoeffs: the mode-shape
 coefficients must sum to 1 within 0.0015) and AeroDyn's (airfoil ids in range, polars over -180..180 deg).
 
-One rule is not part of :func:`validate`: the aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC`` and the
-curvature angle ``BlCrvAng`` are valid AeroDyn inputs (AeroDyn_IO.f90, ReadBladeInputs) that kanewt's shared
-aerodynamics does not model yet. :func:`aero_centre_offsets_problems` lists them and
-:func:`check_aero_centre_offsets` raises, so that a turbine with offsets can be read, shown and written while
-the aerodynamics refuses to simulate it.
+The aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC`` and the curvature angle ``BlCrvAng`` need only be
+finite (AeroDyn_IO.f90, ReadBladeInputs): the shared aerodynamics models them as AeroDyn does
+(:mod:`harness.physics.mapping`, :mod:`harness.physics.aero.rotor`).
 """
 
 from __future__ import annotations
@@ -234,24 +232,6 @@ def _check_airfoils(r: _Rules, spec: TurbineSpec) -> None:
         r.fail("aero.IndToler", "must be in (0, 1e-2)", spec.aero.IndToler)
     if spec.aero.Skew_Mod not in (0, 1):
         r.fail("aero.Skew_Mod", "must be 0 (none) or 1 (Pitt/Peters)", spec.aero.Skew_Mod)
-
-
-def aero_centre_offsets_problems(spec: TurbineSpec) -> list[str]:
-    """Non-zero ``BlCrvAC``, ``BlSwpAC``, ``BlCrvAng`` (one problem per field, naming the first node), which the
-    aerodynamics does not model yet (it assumes the aerodynamic centre on the pitch axis)."""
-    r = _Rules()
-    for name in ("BlCrvAC", "BlSwpAC", "BlCrvAng"):
-        r.zero(f"aero_blade.{name}", getattr(spec.aero_blade, name), "aerodynamic centre on the pitch axis is assumed")
-    return r.problems
-
-
-def check_aero_centre_offsets(spec: TurbineSpec, source: str = "spec") -> TurbineSpec:
-    """Raise :class:`SpecError` when the AeroDyn blade has aerodynamic-centre offsets; return ``spec`` otherwise."""
-    problems = aero_centre_offsets_problems(spec)
-    if problems:
-        head = f"{source}: the aerodynamics cannot simulate this turbine yet ({len(problems)} problem(s))"
-        raise SpecError(head + "\n  " + "\n  ".join(problems), problems=problems)
-    return spec
 
 
 def validate(spec: TurbineSpec, source: str = "spec") -> TurbineSpec:

@@ -22,7 +22,7 @@ from harness.spec import default_spec, load_spec
 from harness.spec.cases import case_from_deck, read_case
 from harness.spec.files import read_spec, write_spec
 from harness.spec.model import compare_specs, iter_fields
-from harness.spec.validate import aero_centre_offsets_problems, validation_problems
+from harness.spec.validate import validation_problems
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 ROSCO_CASES = ("rosco_16ms", "rosco_step", "turb_16ms_rosco")
@@ -115,8 +115,6 @@ def test_windpact_deck_reads_unedited(windpact_fst: Path) -> None:
     ab = spec.aero_blade
     assert ab.BlCrvAC[1] == pytest.approx(-3.0018025e-3, rel=1e-12) and ab.BlSwpAC[4] == -0.23741081
     assert not ab.BlCrvAng.any()  # the file's column (zeros) is used: BlCrvAng is given
-    assert [p.split(":")[0] for p in aero_centre_offsets_problems(spec)] == ["aero_blade.BlCrvAC[1]",
-                                                                            "aero_blade.BlSwpAC[1]"]
     assert [af.name for af in spec.airfoils] == ["cylinder", "s818_2703", "s825_2103", "s826_1603"]
     assert not spec.airfoils[1].cm.any()  # InCol_Cm = 0: no pitching moment column
     assert (case.wind.speed, case.wind.ref_height, case.initial.BlPitch, case.initial.RotSpeed) == (

@@ -153,12 +153,16 @@ class Stations:
         af_index: ArrayLike,
         hub_radius: float,
         n_blades: int,
+        offsets: ArrayLike | None = None,
     ) -> Stations:
-        """Stations of ``n_blades`` identical straight blades, shape ``(n_blades, N)``.
+        """Stations of ``n_blades`` identical blades, shape ``(n_blades, N)``.
 
-        ``span`` is AeroDyn's BlSpn (m, from the blade root), ``af_index`` 0-based (BlAFID - 1).
-        The Prandtl constants use z = hub_radius + span, the distance from the rotor apex along
-        the blade as in AeroDyn's ``Init_BEMTmodule`` (``zLocal``, ``zHub``, ``zTip``).
+        ``span`` is AeroDyn's BlSpn (m, from the blade root), ``af_index`` 0-based (BlAFID - 1),
+        ``offsets`` (N, 2) the aerodynamic-centre offsets (BlCrvAC, BlSwpAC, m; None = on the pitch axis).
+        The Prandtl constants use the distance z from the rotor apex along the node line as AeroDyn's
+        ``Init_BEMTmodule`` does (AeroDyn.f90: ``zHub`` = hub_radius, ``zLocal(1) = zHub + |p_1 - root|``,
+        ``zLocal(j) = zLocal(j-1) + |p_j - p_{j-1}|`` with the reference node positions
+        ``p = (BlCrvAC, BlSwpAC, BlSpn)``, ``zTip = zLocal(N)``); on the pitch axis z = hub_radius + span.
         """
         s = np.asarray(span, dtype=float).reshape(-1)
         c = np.asarray(chord, dtype=float).reshape(-1)
@@ -186,7 +190,15 @@ class Stations:
                 )
         if s[0] < 0.0:
             raise AeroInputError(f"{node_label(None, 0, float(s[0]))}: span must be >= 0")
-        z = hub_radius + s
+        o = np.zeros((n, 2)) if offsets is None else np.asarray(offsets, dtype=float)
+        if o.shape != (n, 2) or not np.all(np.isfinite(o)):
+            raise AeroInputError(f"blade definition: offsets must be finite with shape ({n}, 2), found {o.shape}")
+        if not o.any():
+            z = hub_radius + s
+        else:
+            pts = np.column_stack([o, s])
+            steps = np.linalg.norm(np.diff(np.vstack([np.zeros(3), pts]), axis=0), axis=1)
+            z = hub_radius + np.cumsum(steps)
         z_tip = z[-1]
         tip = n_blades * (z_tip - z) / (2.0 * z)
         hub = n_blades * (z - hub_radius) / (2.0 * hub_radius)

@@ -3,8 +3,6 @@ shared by every backend that writes them."""
 
 from __future__ import annotations
 
-from harness.physics.aero.rotor_outputs import AD_OUT_NODES
-
 #: Rotor channels (AeroDyn names and units).
 ROTOR_UNITS: dict[str, str] = {
     "RtAeroCp": "(-)", "RtAeroCt": "(-)", "RtAeroCq": "(-)", "RtAeroFxh": "(N)", "RtAeroMxh": "(N-m)",
@@ -15,12 +13,12 @@ NODE_UNITS: dict[str, str] = {"Alpha": "(deg)", "AxInd": "(-)", "TnInd": "(-)", 
                               "Fy": "(N/m)"}
 
 
-def aero_output_units(blades: tuple[int, ...] = (1,)) -> dict[str, str]:
-    """Units of the rotor channels and of the node channels of ``blades`` (1-based) at AeroDyn's
-    reference output nodes (``B1N1`` .. ``B1N9``)."""
+def aero_output_units(n_nodes: int, blades: tuple[int, ...] = (1,)) -> dict[str, str]:
+    """Units of the rotor channels and of the node channels of ``blades`` (1-based) at ``n_nodes`` output
+    nodes (``B1N1`` .. ``B1N<n_nodes>``, AeroDyn's ``NBlOuts``)."""
     units = dict(ROTOR_UNITS)
     for k in blades:
-        for m in range(1, len(AD_OUT_NODES) + 1):
+        for m in range(1, n_nodes + 1):
             for name, unit in NODE_UNITS.items():
                 units[f"B{k}N{m}{name}"] = unit
     return units

@@ -11,7 +11,6 @@ from harness.physics.aero.rotor import RotorAero
 from harness.physics.aero.wind import SteadyWind
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
-from harness.spec.validate import check_aero_centre_offsets
 
 
 def bem_options_from_spec(spec: TurbineSpec) -> BEMOptions:
@@ -22,25 +21,39 @@ def bem_options_from_spec(spec: TurbineSpec) -> BEMOptions:
                       tol=min(a.IndToler, 1e-10))
 
 
-def rotor_aero_from_spec(spec: TurbineSpec) -> RotorAero:
-    """The AeroDyn-style BEM rotor of ``spec``: its aerodynamic nodes, airfoils and air density.
+def aero_centre_offsets(spec: TurbineSpec) -> np.ndarray:
+    """The AeroDyn blade's aerodynamic-centre offsets (N, 2): ``BlCrvAC`` (out of plane, positive downwind)
+    and ``BlSwpAC`` (in plane, positive opposite to the rotation), m, at zero pitch (AeroDyn_IO.f90
+    ReadBladeInputs; AeroDyn.f90 Init_u places the nodes there)."""
+    ab = spec.aero_blade
+    return np.column_stack([np.asarray(ab.BlCrvAC, dtype=float), np.asarray(ab.BlSwpAC, dtype=float)])
 
-    Raises :class:`~harness.errors.SpecError` when the AeroDyn blade has aerodynamic-centre offsets
-    (``BlCrvAC``, ``BlSwpAC``, ``BlCrvAng``), which this aerodynamics does not model yet.
-    """
-    check_aero_centre_offsets(spec, f"turbine {spec.name!r}")
+
+def rotor_aero_from_spec(spec: TurbineSpec, case: Case | None = None) -> RotorAero:
+    """The AeroDyn-style BEM rotor of ``spec``: its aerodynamic nodes (with the aerodynamic-centre offsets
+    ``BlCrvAC``, ``BlSwpAC`` and the curvature angle ``BlCrvAng``), airfoils and air density; the node
+    channels ``B1N<m>...`` are the case's ``[outputs] blade_nodes`` (AeroDyn's ``BlOutNd``; none without a
+    case)."""
     ab = spec.aero_blade
     polars = PolarSet([Polar(af.alpha, af.cl, af.cd, af.cm, name=af.name) for af in spec.airfoils])
+    nodes = () if case is None else case.outputs.blade_nodes
+    if case is not None:
+        case.outputs.check_turbine(spec, f"case {case.name!r}")
     return RotorAero(span=ab.BlSpn, chord=ab.BlChord, twist_deg=ab.BlTwist,
                      af_index=np.asarray(ab.BlAFID, dtype=int) - 1, polars=polars, hub_radius=spec.rotor.HubRad,
                      n_blades=spec.rotor.NumBl, rho=spec.environment.AirDens,
-                     options=bem_options_from_spec(spec))
+                     options=bem_options_from_spec(spec), out_nodes=nodes, offsets=aero_centre_offsets(spec),
+                     curve_deg=ab.BlCrvAng)
 
 
-def wind_from_case(case: Case) -> SteadyWind:
-    """The case's steady wind (InflowWind WindType 1, reference height 90 m)."""
+def wind_from_case(case: Case, spec: TurbineSpec | None = None) -> SteadyWind:
+    """The case's steady wind (InflowWind WindType 1) about its reference height ``RefHt``: the case's
+    ``[wind] ref_height``, by default the hub height of ``spec``."""
     w = case.wind
     if w.type != "steady":
         raise CaseError(f"case {case.name!r}: wind.type = {w.type!r} is not wired into the aerodynamics yet "
                         "(harness.physics.inflow.wind_field_from_case builds the field)")
-    return SteadyWind(speed=w.speed, ref_height=90.0, shear_exp=w.shear_exp, propagation_dir_deg=w.direction_deg)
+    if w.ref_height is None and spec is None:
+        raise CaseError(f"case {case.name!r}: wind.ref_height is not given and no turbine gives the hub height")
+    ref = w.ref_height if spec is None else w.reference_height(spec)
+    return SteadyWind(speed=w.speed, ref_height=ref, shear_exp=w.shear_exp, propagation_dir_deg=w.direction_deg)

@@ -35,13 +35,12 @@ from numpy.typing import ArrayLike, NDArray
 from harness.physics.aero.bem import BEMOptions, BEMSolution, Stations, bem_solve
 from harness.physics.aero.errors import AeroInputError, node_label
 from harness.physics.aero.polars import PolarSet
-from harness.physics.aero.rotor_outputs import AD_OUT_NODES, RotorResult, hub_loads, rotor_channels
+from harness.physics.aero.rotor_outputs import RotorResult, hub_loads, rotor_channels
 from harness.physics.aero.rotor_state import RotorState, WarmStart, rigid_rotor_geometry
 from harness.physics.aero.wind import SteadyWind
 from harness.physics.mapping import Line2Lumping
 
 __all__ = [
-    "AD_OUT_NODES",
     "BEMSolver",
     "RotorAero",
     "RotorResult",
@@ -115,20 +114,36 @@ def _check_state(state: RotorState, n_blades: int, span: FloatArray) -> _Checked
     return _CheckedState(pos, vel, frames, pitch, hub, xs, omega, root)
 
 
-def _element_frames(frames: FloatArray, root: FloatArray, twist: FloatArray, pitch: FloatArray
-                    ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``NoSweepPitchTwist`` element axes ``x_e``, ``z_e`` (B, N, 3) and section angle theta (B, N) rad:
-    ``x_e = cos(ty) x0 - sin(ty) z0``, ``z_e = sin(ty) x0 + cos(ty) z0`` (the out-of-plane slope ``ty``
-    only), ``theta = twist + pitch - tz`` (module docstring)."""
-    # first column of M = frames root^T: m0[k, j, a] = frames[k, j, a] . root_x[k]
+def _element_frames(frames: FloatArray, root: FloatArray, twist: FloatArray, pitch: FloatArray,
+                    curve: FloatArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``NoSweepPitchTwist`` element axes ``x_e``, ``z_e`` (B, N, 3) and section angle theta (B, N) rad.
+
+    AeroDyn's node orientation is ``O = Rz(-twist) Ry(curve) Rz(-pitch) D root`` (``EulerConstruct`` of
+    Init_u's reference orientation ``(0, BlCrvAng, -BlTwist)`` applied to the motion mapped from the
+    structure: the pitched, deflected frame; ``D = frames root^T`` the elastic rotation, passive
+    matrices). With ``M = O root^T = Rz(tz) Ry(ty) Rx(tx)`` (``EulerExtract``), only the first column of
+    ``M`` is needed: ``ty = atan2(M20, hypot(M00, M10))`` (cant) and ``theta = -tz = -atan2(-M10, M00)``;
+    the element frame is ``Ry(ty) root``: ``x_e = cos(ty) x0 - sin(ty) z0``, ``z_e = sin(ty) x0 + cos(ty)
+    z0``. Without curvature the z-rotations commute with ``Rz(tz_D)`` of ``D`` and ``theta = twist + pitch -
+    tz_D`` exactly.
+    """
+    # first column of D = frames root^T: m0[k, j, a] = frames[k, j, a] . root_x[k]
     x0, z0 = root[:, None, 0, :], root[:, None, 2, :]
     m0 = frames @ root[:, None, 0, :, None]  # (B, N, 3, 1)
     m00, m10, m20 = m0[..., 0, 0], m0[..., 1, 0], m0[..., 2, 0]
-    ty = np.arctan2(m20, np.hypot(m00, m10))
+    if curve is None:
+        ty = np.arctan2(m20, np.hypot(m00, m10))
+        theta = twist + pitch[:, None] - np.arctan2(-m10, m00)
+    else:
+        cp, sp = np.cos(pitch)[:, None], np.sin(pitch)[:, None]
+        v0, v1 = cp * m00 - sp * m10, sp * m00 + cp * m10          # Rz(-pitch) m0
+        cc, sc = np.cos(curve), np.sin(curve)
+        w0, w2 = cc * v0 - sc * m20, sc * v0 + cc * m20            # Ry(curve) v
+        ty = np.arctan2(w2, np.hypot(w0, v1))
+        theta = twist - np.arctan2(-v1, w0)                         # Rz(-twist) leaves the z row alone
     cy, sy = np.cos(ty)[..., None], np.sin(ty)[..., None]
     xe = cy * x0 - sy * z0
     ze = sy * x0 + cy * z0
-    theta = twist + pitch[:, None] - np.arctan2(-m10, m00)
     return xe, ze, theta
 
 
@@ -170,7 +185,15 @@ class RotorAero:
     options:
         :class:`~harness.physics.aero.bem.BEMOptions` (AeroDyn switches).
     out_nodes:
-        1-based AeroDyn nodes reported as ``B{k}N{m}...`` channels (default the reference ``BlOutNd``).
+        1-based AeroDyn nodes reported as ``B{k}N{m}...`` channels (AeroDyn's ``BlOutNd``; default none).
+    offsets:
+        (N, 2) aerodynamic-centre offsets ``BlCrvAC`` (out of plane, positive downwind) and ``BlSwpAC`` (in
+        plane, positive opposite to the rotation) (m) of the blade at zero pitch, or None (on the pitch
+        axis). The backends place the nodes there (:class:`harness.physics.mapping.Line2MotionMap`); here they
+        set the Prandtl distances (:meth:`Stations.from_blade`) and the reference element lengths of the
+        load integration (3-D distances of the nodes, as AeroDyn's Line2 mesh).
+    curve_deg:
+        (N,) AeroDyn's curvature angle ``BlCrvAng`` (deg) of the reference node orientation, or None (0).
     solver:
         The BEM solve (default the compiled :func:`~harness.physics.aero.bem.bem_solve`); the tests pass
         the numpy reference :func:`~harness.physics.aero.bem_reference.bem_solve_reference` as an oracle.
@@ -187,10 +210,12 @@ class RotorAero:
         n_blades: int = 3,
         rho: float = 1.225,
         options: BEMOptions | None = None,
-        out_nodes: Sequence[int] = AD_OUT_NODES,
+        out_nodes: Sequence[int] = (),
         solver: BEMSolver = bem_solve,
+        offsets: ArrayLike | None = None,
+        curve_deg: ArrayLike | None = None,
     ) -> None:
-        self.stations = Stations.from_blade(span, chord, twist_deg, af_index, hub_radius, n_blades)
+        self.stations = Stations.from_blade(span, chord, twist_deg, af_index, hub_radius, n_blades, offsets)
         self.polars = polars
         polars.row_base(self.stations.af_index)  # validates airfoil indices
         self.span = self.stations.span
@@ -207,7 +232,14 @@ class RotorAero:
             raise AeroInputError(f"output nodes must lie in 1..{self.span.size}, found {nds}")
         self.out_nodes = nds
         self.solver = solver
-        self._lumping = Line2Lumping(np.diff(self.span))
+        self.offsets = np.zeros((self.span.size, 2)) if offsets is None else np.asarray(offsets, dtype=float)
+        ref = np.column_stack([self.offsets, self.span])
+        self._lumping = Line2Lumping(np.linalg.norm(np.diff(ref, axis=0), axis=1) if self.offsets.any()
+                                     else np.diff(self.span))
+        crv = np.zeros(self.span.size) if curve_deg is None else np.asarray(curve_deg, dtype=float).reshape(-1)
+        if crv.shape != self.span.shape or not np.all(np.isfinite(crv)):
+            raise AeroInputError(f"curvature angles must be {self.span.size} finite values, found shape {crv.shape}")
+        self.curve = np.deg2rad(crv) if crv.any() else None
 
     @property
     def n_nodes(self) -> int:
@@ -217,7 +249,7 @@ class RotorAero:
     def evaluate(self, state: RotorState, wind: SteadyWind, warm: WarmStart | None = None) -> RotorResult:
         """Aerodynamic loads and AeroDyn outputs for one rotor state (all blades, all nodes)."""
         st = _check_state(state, self.n_blades, self.span)
-        xe, ze, theta = _element_frames(st.frames, st.root, self.twist, st.pitch)
+        xe, ze, theta = _element_frames(st.frames, st.root, self.twist, st.pitch, self.curve)
         y0 = st.root[:, None, 1, :]
         urel = wind.velocity(st.pos)
         urel -= st.vel

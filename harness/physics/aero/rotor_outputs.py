@@ -30,13 +30,9 @@ from harness.physics.aero.polars import wrap_angle
 from harness.physics.aero.rotor_state import WarmStart
 from harness.physics.mapping import Line2Lumping
 
-__all__ = ["AD_OUT_NODES", "RotorResult", "hub_loads", "rotor_channels"]
+__all__ = ["RotorResult", "hub_loads", "rotor_channels"]
 
 FloatArray = NDArray[np.float64]
-
-#: AeroDyn ``BlOutNd`` of the reference runs (1-based AeroDyn node numbers of B1N1..B1N9).
-AD_OUT_NODES: tuple[int, ...] = (3, 5, 7, 9, 11, 13, 15, 17, 18)
-
 
 @dataclass
 class RotorResult:
@@ -66,12 +62,12 @@ class RotorResult:
     warm: WarmStart
     x_load: FloatArray
     y_load: FloatArray
-    out_nodes: tuple[int, ...] = field(default=AD_OUT_NODES)
+    out_nodes: tuple[int, ...] = field(default=())
 
     def node_channels(self, blades: Sequence[int] = (0,)) -> dict[str, float]:
         """AeroDyn node channels ``B{k}N{m}{Alpha,AxInd,TnInd,Phi,Fx,Fy,Vx,Vy,Vrel,Cl,Cd,Cm}``.
 
-        ``blades`` are 0-based; ``m`` counts ``out_nodes`` from 1 (B1N1 = AeroDyn node 3 by default).
+        ``blades`` are 0-based; ``m`` counts ``out_nodes`` (AeroDyn's ``BlOutNd``) from 1.
         Units: Alpha, Phi in deg; Fx, Fy in N/m; Vx, Vy, Vrel in m/s.
         """
         b = self.bem

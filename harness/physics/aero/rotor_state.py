@@ -21,6 +21,10 @@ Conventions (OpenFAST / ElastoDyn, stated once for all arrays here)
   section further the same way, so the section angle is theta = pitch + twist (+ elastic torsion).
 * ``root_frames[k]`` is the undeflected coned frame at the blade root (default: the frame
   of node 0, which is the root for AeroDyn's BlSpn(1) = 0 and has zero slope on a cantilever).
+* ``positions`` and ``velocities`` are those of AeroDyn's nodes, i.e. of the aerodynamic centres: with
+  offsets ``BlCrvAC``, ``BlSwpAC`` they lie off the pitch axis, where OpenFAST's Line2-to-Line2 motion mapping
+  puts them (:class:`harness.physics.mapping.Line2MotionMap`). The curvature angle ``BlCrvAng`` is a
+  property of the blade (:class:`harness.physics.aero.rotor.RotorAero`), not of the state.
 """
 
 from __future__ import annotations
@@ -76,6 +80,7 @@ def rigid_rotor_geometry(
     pitch_deg: float | ArrayLike,
     aero_span: ArrayLike,
     n_blades: int = 3,
+    offsets: ArrayLike | None = None,
 ) -> RotorState:
     """Undeflected rotor kinematics of a rigid turbine with fixed tower and zero yaw (ElastoDyn geometry).
 
@@ -88,7 +93,10 @@ def rigid_rotor_geometry(
     direction is g = cos(psi) c2 + sin(psi) c3 with c2 = -sin(tilt) d1 + cos(tilt) d2, c3 = c1 x c2, and with
     precone beta the blade axis is i3 = sin(beta) c1 + cos(beta) g (negative precone tilts the
     blades upwind), i1 = cos(beta) c1 - sin(beta) g, i2 = i3 x i1.  Node j sits at
-    apex + (hub_rad + aero_span[j]) i3 and moves with v = Omega c1 x (p - apex).
+    apex + (hub_rad + aero_span[j]) i3 + BlCrvAC_j j1 + BlSwpAC_j j2 (``offsets`` (N, 2), m; None = 0) with
+    the pitched axes j1 = cos(theta_p) i1 - sin(theta_p) i2, j2 = sin(theta_p) i1 + cos(theta_p) i2
+    (ElastoDyn SetCoordSy; AeroDyn's offsets are given at zero pitch and turn with it) and moves with
+    v = Omega c1 x (p - apex).
     ``tip_rad`` is only checked against hub_rad + aero_span[-1].  ``pitch_deg`` is scalar or (B,).
     """
     span = np.asarray(aero_span, dtype=float).reshape(-1)
@@ -109,10 +117,15 @@ def rigid_rotor_geometry(
     i1 = np.cos(beta) * c1 - np.sin(beta) * g
     i2 = np.cross(i3, i1)
     root = np.stack([i1, i2, i3], axis=1)  # (B, 3, 3) rows
+    pitch = np.deg2rad(np.broadcast_to(np.asarray(pitch_deg, dtype=float), (n_blades,))).copy()
     pos = apex + (hub_rad + span)[None, :, None] * i3[:, None, :]
+    if offsets is not None:
+        off = np.asarray(offsets, dtype=float).reshape(span.size, 2)
+        cp, sp = np.cos(pitch)[:, None], np.sin(pitch)[:, None]
+        j1, j2 = cp * i1 - sp * i2, sp * i1 + cp * i2
+        pos = pos + off[None, :, 0, None] * j1[:, None, :] + off[None, :, 1, None] * j2[:, None, :]
     vel = omega * np.cross(c1, pos - apex)
     frames = np.broadcast_to(root[:, None], (n_blades, span.size, 3, 3)).copy()
-    pitch = np.deg2rad(np.broadcast_to(np.asarray(pitch_deg, dtype=float), (n_blades,))).copy()
     return RotorState(
         positions=pos,
         velocities=vel,
