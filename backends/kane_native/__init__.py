@@ -10,7 +10,7 @@ if TYPE_CHECKING:
 
 def backends() -> list[Backend]:
     from backends.kane_native.campbell import campbell_for_case
-    from backends.kane_native.run import modes_for_case, run_case
+    from backends.kane_native.run import linear_model_for_case, modes_for_case, run_case
     from harness.results import kanewt_version
     from harness.run.registry import Backend
 
@@ -18,4 +18,4 @@ def backends() -> list[Backend]:
         name="kane_native",
         description="16-DOF ElastoDyn-class flexible model of the turbine by numeric Kane's method (ABM4)",
         simulate=run_case, version=kanewt_version, modes=modes_for_case,
-        campbell=campbell_for_case)]
+        campbell=campbell_for_case, linear_model=linear_model_for_case)]

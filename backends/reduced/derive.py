@@ -41,7 +41,7 @@ damping ``C`` are ElastoDyn's (``harness.physics.structure``), acting as ``-K q 
 turns with the first-mode slopes (``N -> T``: body rotations ``beta = phi'_SS(top) q_TSS`` about ``x`` and
 ``gamma = phi'_FA(top) q_TFA`` about the new ``y``), the apex lies at ``O + z_s T.z`` and the rotor turns
 about ``T.x``. It restores the one coupling through which the rotor torque reaches the tower side-to-side
-motion and serves the loss-of-dynamics study (:mod:`backends.reduced.loss`) as an inverse ablation.
+motion and serves the loss-of-dynamics study (:mod:`harness.studies.loss_of_dynamics`) as an inverse ablation.
 
 Numeric code: :func:`equations` lambdifies ``M``, ``f``, the generic blade point's position, velocity and
 partial velocities, and the rotor's angular velocity and partial angular velocities, each with common

@@ -24,6 +24,7 @@ from harness.errors import CaseError, KanewtError
 
 if TYPE_CHECKING:
     from harness.results import Result
+    from harness.run.capabilities import Derivation, LinearModelFn
     from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
@@ -109,6 +110,11 @@ class SimOptions:
 
 @dataclass
 class Backend:
+    """A registered backend. Besides ``simulate`` it may offer ``modes(spec, case)`` (its linearized modes,
+    ``kanewt modes``) and the capabilities of :mod:`harness.run.capabilities` the studies use:
+    ``linear_model`` (the state matrix about an operating point) and ``derivation`` (symbolic derivations
+    of its equations of motion)."""
+
     name: str
     description: str
     simulate: Callable[[TurbineSpec, Case, SimOptions], Result]
@@ -117,6 +123,8 @@ class Backend:
     #: ``campbell(spec, case, rpms, n_azimuth, options=None) -> [[CampbellMode, ...] per rpm]``: the modes of the
     #: periodic linearization after MBC3 (``harness.run.campbell``); ``None``: the backend cannot do it.
     campbell: Callable[..., list[list[Any]]] | None = None
+    linear_model: LinearModelFn | None = None
+    derivation: Derivation | None = None
 
 
 def _collect() -> tuple[dict[str, Backend], dict[str, str]]:
