@@ -303,12 +303,23 @@ TOLERANCE_FLOORS = {"nrmse": 1e-5, "mean_rel_error": 2.5e-7, "dominant_peak_rel_
 def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
     """Every accuracy bound is at most 5x the largest value its check measured in the stored golden runs
     (over its channels, cases and record lengths), or the stated floor: a real loss of accuracy fails."""
+    from harness.errors import CaseError
+    from harness.results.library import load_reference as find_reference
+    from harness.run.inputs import case_inputs
+
     tol = load_tolerances()
     worst: dict[str, float] = {}
     checks = {}
     for case, ct in tol.cases.items():
-        ref = load_reference(case)
-        ranges = {c: float(np.ptp(ref[c])) for c in ref.names}
+        spec, case_obj = case_inputs(case, tol)
+        try:
+            ref = find_reference(case, spec, case_obj.to_dict())
+            names, ranges = ref.names, {c: float(np.ptp(ref[c])) for c in ref.names}
+        except CaseError:  # a declared case whose reference is in ../shared only: the golden's channels
+            golden_names = {k.split("|")[0] for b in {b for c in ct.checks for b in c.backends}
+                            for v in (load_golden(b, case) or {"variants": {}})["variants"].values()
+                            for k in v["values"]}
+            names, ranges = sorted(golden_names), dict.fromkeys(golden_names, math.inf)
         for chk in ct.checks:
             checks[chk.origin] = chk
             for backend in chk.backends:
@@ -319,7 +330,7 @@ def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
                     if isinstance(window, str):
                         continue
                     label = window_label(*window)
-                    for ch in chk.resolve_channels(ref.names, ranges):
+                    for ch in chk.resolve_channels(names, ranges):
                         value = variant["values"].get(f"{ch}|{chk.metric}|{label}")
                         if value is not None:
                             worst[chk.origin] = max(worst.get(chk.origin, 0.0), abs(value))

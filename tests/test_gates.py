@@ -1,7 +1,9 @@
 """Regression gates: every registered backend x every case in reference/tolerances.toml, against the OpenFAST
 reference (tolerances) and against the stored golden metrics (drift). The reference is found through the
 reference library (:func:`harness.results.library.load_reference`: ``$KANEWT_REFS``, the package data,
-``../shared``) for the embedded turbine and the case's physics.
+``../shared``) for the case's turbine and physics: the embedded turbine and the built-in case, or the turbine
+and case file the tolerance file declares for the case (the WindPACT 1.5 MW cases,
+:func:`harness.run.inputs.case_inputs`); a case whose reference is not there (``../shared`` absent) is skipped.
 
 The default run simulates each pair over the case's ``ci_tmax`` (20 s for the free decays and rated_steady,
 the whole 10 s of rigid_rated_aero); checks whose window does not fit that record (20..100 s) are
@@ -19,13 +21,13 @@ import importlib
 
 import pytest
 
+from harness.errors import CaseError
 from harness.results import Result
 from harness.results.library import load_reference
+from harness.run.inputs import case_inputs
 from harness.run.registry import BACKEND_PACKAGES, available_backends
 from harness.run.runner import run_backend
 from harness.run.store import classify_exception
-from harness.spec import default_spec
-from harness.spec.cases import get_case
 from harness.verify.compare import Comparison, compare
 from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import load_tolerances
@@ -36,11 +38,17 @@ IDS = [f"{b}-{c}" for b, c in PAIRS]
 
 
 @functools.cache
+def _inputs(case_name: str):
+    """The turbine and case of ``case_name`` (declared in the tolerance file, else built in)."""
+    return case_inputs(case_name, TOL)
+
+
+@functools.cache
 def _run(backend: str, case_name: str, tmax: float) -> Result | str:
     """The result of ``backend`` on ``case_name`` over ``tmax`` s, or why it cannot run (cached per session)."""
-    case = get_case(case_name).with_sim(tmax=tmax)
+    spec, case = _inputs(case_name)
     try:
-        return run_backend(backend, default_spec(), case)
+        return run_backend(backend, spec, case.with_sim(tmax=tmax))
     except Exception as exc:  # noqa: BLE001 - only NotImplementedError becomes a skip
         status, message = classify_exception(exc)
         if status == "unsupported":
@@ -66,11 +74,15 @@ def _compare(backend: str, case_name: str, variant: str) -> tuple[Comparison, Re
     ct = TOL.case(case_name)
     if not ct.checks_for(backend):
         pytest.skip(f"no tolerances declared for {backend} on {case_name} in {TOL.path}")
-    tmax = ct.ci_tmax if variant == "ci" and ct.ci_tmax else get_case(case_name).sim.tmax
+    spec, case = _inputs(case_name)
+    try:
+        ref = load_reference(case_name, spec, case.to_dict())  # user folders, package, shared
+    except CaseError as exc:
+        pytest.skip(str(exc))
+    tmax = ct.ci_tmax if variant == "ci" and ct.ci_tmax else case.sim.tmax
     result = _run(backend, case_name, tmax)
     if isinstance(result, str):
         pytest.skip(result)
-    ref = load_reference(case_name, default_spec(), get_case(case_name).to_dict())  # user folders, package, shared
     comp = compare(result, ref, case=case_name, backend=backend, tolerances=TOL, info_channels=[])
     return comp, result
 

@@ -42,6 +42,11 @@ def _parse_window(text: str | None) -> tuple[float, float] | None:
     return t0, t1
 
 
+def _absolute(path: str | None) -> str | None:
+    """A path given on the command line, absolute (tasks may read it from another working folder)."""
+    return None if path is None else str(Path(path).resolve())
+
+
 def _is_result_path(text: str) -> bool:
     return Path(text).is_file() or text.lower().endswith(_RESULT_SUFFIXES)
 
@@ -75,7 +80,9 @@ def _results(inputs: tuple[str, ...], spec: TurbineSpec, case: Case, quiet: bool
 # ---------------------------------------------------------------------------------------------- compare
 @click.command("compare")
 @click.argument("inputs", nargs=-1, required=True, metavar="RESULT_OR_BACKEND...")
-@click.option("--case", "case_name", required=True, help="Reference case (built-in name or case file).")
+@click.option("--case", "case_name", default=None,
+              help="Reference case (built-in name, case file or a case the tolerance file declares; default with "
+                   "--deck: the deck's own case).")
 @deck_option
 @spec_option
 @click.option("--channels", default=None, help="Comma-separated channels (default: the paper channels).")
@@ -93,9 +100,10 @@ def _results(inputs: tuple[str, ...], spec: TurbineSpec, case: Case, quiet: bool
 @click.option("--quiet", is_flag=True, help="No progress bar; list only failing checks and the summary line.")
 @refs_option
 @click.pass_context
-def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: str | None, spec_path: str | None,
-            channels: str | None, window: str | None, json_path: str | None, tol_path: str | None,
-            tmax: float | None, ci: bool, drift: bool, store_golden: bool, quiet: bool, refs: str | None) -> None:
+def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str | None, deck: str | None,
+            spec_path: str | None, channels: str | None, window: str | None, json_path: str | None,
+            tol_path: str | None, tmax: float | None, ci: bool, drift: bool, store_golden: bool, quiet: bool,
+            refs: str | None) -> None:
     """Compare results or backends with the OpenFAST reference of --case.
 
     Each RESULT_OR_BACKEND is a result file (.out, .outb, .out.gz) or a backend name, which is then run
@@ -113,8 +121,8 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: s
     from harness.verify.tolerances import load_tolerances
 
     if store_golden and (deck or spec_path):
-        raise KanewtError("--write-golden stores the golden metrics of the embedded turbine: do not combine it "
-                          "with --spec or --deck")
+        raise KanewtError("--write-golden stores the golden metrics of the case's own turbine (the embedded one, "
+                          "or the one the tolerance file declares for it): do not combine it with --spec or --deck")
     tol = load_tolerances(tol_path)
     spec, case = resolve_inputs(case_name, deck, spec_path)
     ref = load_reference(case.name, spec, case.to_dict(), refs)
@@ -170,14 +178,18 @@ def compare(ctx: click.Context, inputs: tuple[str, ...], case_name: str, deck: s
 @click.option("--tmax", type=float, default=None, help="Simulated time (s) instead of the case's.")
 @click.option("--no-run", is_flag=True, help="Use stored results only; never simulate.")
 @refs_option
+@deck_option
+@spec_option
 @click.pass_context
 def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, backends: str | None,
-           out_dir: str, store_dir: str | None, tmax: float | None, no_run: bool, refs: str | None) -> None:
+           out_dir: str, store_dir: str | None, tmax: float | None, no_run: bool, refs: str | None,
+           deck: str | None, spec_path: str | None) -> None:
     """Write reports/<case>/index.html (self-contained), summary.md and metrics.json.
 
     Results come from the results store; only (spec, case, backend, version) combinations not stored yet
     are simulated. The reference of a case is found as `kanewt compare` finds it (--refs, $KANEWT_REFS, the
-    package data, ../shared). Exits 1 when a check fails.
+    package data, ../shared). With --deck (or --spec) the cases run on that turbine; --deck without --case
+    reports the deck's own case. Exits 1 when a check fails.
     """
     from harness.report import report_cases
     from harness.results.reference import reference_cases
@@ -186,13 +198,14 @@ def report(ctx: click.Context, case_names: tuple[str, ...], all_cases: bool, bac
 
     if all_cases:
         names = reference_cases()
-    elif case_names:
+    elif case_names or deck:
         names = list(case_names)
     else:
-        raise KanewtError("give --case NAME (repeatable) or --all")
+        raise KanewtError("give --case NAME (repeatable), --all or --deck FILE.fst")
     chosen = split_list(backends) or sorted(available_backends())
     reports = report_cases(names, chosen, Path(out_dir), ResultStore(store_dir), tmax=tmax, run=not no_run,
-                           index=True, refs=refs, echo=click.echo)
+                           index=True, refs=refs, echo=click.echo, spec_path=_absolute(spec_path),
+                           deck=_absolute(deck))
     if any(r.failed for r in reports):
         ctx.exit(1)
 

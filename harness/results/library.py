@@ -9,9 +9,12 @@ Sources, searched in this order:
    ``case.json`` (the case in file form, every key explicit) and ``reference.json`` (provenance: the
    OpenFAST version, commit and executable, the deck hash, the turbine's name and spec hash, when);
 2. the package data ``reference/openfast/<case>.npz`` (:mod:`harness.results.reference`): the project's
-   OpenFAST v5 runs of the embedded NREL 5MW turbine, usable without ``../shared``;
+   OpenFAST v5 runs of the embedded NREL 5MW turbine, usable without ``../shared``; then the package's
+   reference folders of other turbines in the user layout (:data:`PACKAGE_REFERENCE_FOLDERS`:
+   ``reference/windpact/``, made by ``scripts/windpact_references.py``);
 3. ``../shared/reference/openfast/<case>/`` when it sits beside the checkout: the project's measured runs
-   with their decks (``<case>.out`` or ``<case>.out.gz``, ``case.json``).
+   with their decks (``<case>.out`` or ``<case>.out.gz``, and ``case.json``; without ``case.json``, a
+   complete deck in ``deck/`` gives the turbine and its own case is the case, named after the folder).
 
 A reference *matches* a request when its case name equals the case's name, it was made for the same turbine
 (spec hash; the package and shared NREL 5MW runs are for the embedded default turbine, a shared case with a
@@ -49,6 +52,8 @@ __all__ = ["REFS_ENV", "OPENFAST_PROVENANCE", "ReferenceEntry", "user_reference_
 REFS_ENV = "KANEWT_REFS"
 #: Where the project's measured OpenFAST runs sit when ``../shared`` is beside the checkout.
 SHARED_REFERENCE_DIR = SHARED_DIR / "reference" / "openfast"
+#: Package-data folders (under ``reference/``) holding references of other turbines in the user layout.
+PACKAGE_REFERENCE_FOLDERS = ("windpact",)
 #: Metadata of an openfast result kept in a stored reference's provenance (``reference.json``).
 OPENFAST_PROVENANCE = ("openfast_version", "openfast_commit", "openfast_header", "openfast_exe", "openfast_precision",
                        "openfast_compiler", "deck_sha256", "deck_files", "backend_version", "kanewt_version",
@@ -120,7 +125,7 @@ def _read_json(path: Path) -> dict[str, Any]:
     return doc
 
 
-def _user_entries(folder: Path) -> Iterable[ReferenceEntry]:
+def _user_entries(folder: Path, source: str = "user") -> Iterable[ReferenceEntry]:
     for meta_path in sorted(folder.glob(f"*/*/{_REFERENCE_JSON}")):
         ref_dir = meta_path.parent
         meta = _read_json(meta_path)
@@ -128,7 +133,7 @@ def _user_entries(folder: Path) -> Iterable[ReferenceEntry]:
         out = ref_dir / f"{case}.out.gz"
         settings = _read_json(ref_dir / "case.json")
         yield ReferenceEntry(
-            case=case, source="user", location=str(ref_dir), spec_hash=lambda m=meta: str(m.get("spec_hash")),
+            case=case, source=source, location=str(ref_dir), spec_hash=lambda m=meta: str(m.get("spec_hash")),
             settings=lambda s=settings: s, load=lambda p=out, m=meta: _with_meta(read_out(p), m),
             provenance=meta)
 
@@ -139,6 +144,12 @@ def _package_entries() -> Iterable[ReferenceEntry]:
             case=case, source="package", location=f"reference/openfast/{case}.npz", spec_hash=_default_spec_hash,
             settings=lambda c=case: _settings_of_doc(reference_case_config(c), f"reference/openfast/{c}"),
             load=lambda c=case: load_package_reference(c))
+    from importlib import resources
+
+    for name in PACKAGE_REFERENCE_FOLDERS:
+        folder = Path(str(resources.files("reference").joinpath(name)))
+        if folder.is_dir():
+            yield from _user_entries(folder, source="package")
 
 
 def _settings_of_doc(doc: dict[str, Any], where: str) -> dict[str, Any]:
@@ -169,13 +180,31 @@ def _shared_entries() -> Iterable[ReferenceEntry]:
         case = case_dir.name
         out = next((p for p in (case_dir / f"{case}.out", case_dir / f"{case}.out.gz") if p.is_file()), None)
         case_json = case_dir / "case.json"
-        if out is None or not case_json.is_file():
+        decks = sorted((case_dir / "deck").glob("*.fst"))
+        if out is None or not (case_json.is_file() or decks):
             continue
+        settings = (lambda p=case_json: _settings_of_file(p)) if case_json.is_file() else (
+            lambda f=str(decks[0]), c=case: _settings_of_deck(f, c))
         yield ReferenceEntry(
             case=case, source="shared", location=str(case_dir),
-            spec_hash=lambda d=str(case_dir): _shared_spec_hash(d),
-            settings=lambda p=case_json: _settings_of_file(p),
+            spec_hash=lambda d=str(case_dir): _shared_spec_hash(d), settings=settings,
             load=lambda p=out, c=case: _with_meta(read_out(p), {"backend": "openfast", "case": c}))
+
+
+@lru_cache(maxsize=32)
+def _deck_settings(fst: str) -> dict[str, Any]:
+    from harness.deck.reader import read_deck
+    from harness.spec.cases import case_from_deck
+
+    return case_from_deck(read_deck(fst).case).to_dict()
+
+
+def _settings_of_deck(fst: str, name: str) -> dict[str, Any] | None:
+    """The own case of a shared reference's deck, named ``name``; None when the deck is incomplete."""
+    try:
+        return dict(_deck_settings(fst), name=name)
+    except MissingDeckFile:
+        return None
 
 
 def _settings_of_file(path: Path) -> dict[str, Any]:

@@ -9,9 +9,14 @@ Matrix file (TOML; relative paths are relative to the matrix file)::
 
     [[task]]                            # one pair
     backend = "kane_native"
-    case = "free_decay_parked"          # built-in case or case file
+    case = "free_decay_parked"          # built-in case, case file or a case the tolerance file declares
     label = "fdp-3s"                    # optional
     override = { sim = { tmax = 3.0 } } # optional: merged into the case's file form (any case table)
+
+    [[task]]                            # a turbine of its own: an OpenFAST deck (or spec = a kanewt folder)
+    backend = "kane_native"
+    deck = "WP.fst"                     # without 'case': the deck's own case (named as a declared case it
+                                        # equals, else after the file); 'override' may rename it (name = ...)
 
     [[product]]                         # a cross product; "*" = all registered (+ plugin) backends /
     backends = ["*"]                    #   all reference cases
@@ -20,7 +25,9 @@ Matrix file (TOML; relative paths are relative to the matrix file)::
 
     refs = "references"                 # optional: the folder of OpenFAST references (see below)
 
-Without a matrix: every registered backend x every reference case, at the cases' own settings.
+Without a matrix: every registered backend x every reference case, at the cases' own settings, and x every
+case the tolerance file declares with its own turbine (the WindPACT cases) on that turbine. ``deck``/``spec``
+are allowed in ``[[task]]`` and ``[[product]]`` entries as well (a product's cases then run on that turbine).
 
 References: each result is compared with the first OpenFAST reference made for its case, turbine and physics
 (:func:`harness.results.library.find_reference`) in the nightly's reference folder (``--refs``, else the
@@ -80,6 +87,8 @@ class MatrixEntry:
     case: Case
     plugin: str | None = None
     label: str = ""
+    spec_path: str | None = None     # the entry's own turbine (else the matrix's)
+    deck: str | None = None
 
 
 @dataclass
@@ -101,25 +110,67 @@ def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _case(name: str, override: Any, where: str, base_dir: Path | None) -> Case:
-    path = Path(name)
-    if base_dir is not None and path.suffix.lower() in (".toml", ".json") and not path.is_absolute():
-        path = base_dir / path
-    case = get_case(str(path) if path.suffix else name)
+def _case(name: str | None, override: Any, where: str, base_dir: Path | None, spec_path: str | None = None,
+          deck: str | None = None) -> tuple[Case, str | None, str | None]:
+    """``(case, spec_path, deck)`` of a matrix entry: a built-in case, a case file, a case the tolerance file
+    declares (with its turbine unless the entry names one) or, with a deck and no case, the deck's own."""
+    from harness.run.inputs import declared_inputs, declared_sources, resolve_inputs
+
+    if name is None:
+        case = resolve_inputs(None, deck, spec_path)[1]
+    else:
+        path = Path(name)
+        if base_dir is not None and path.suffix.lower() in (".toml", ".json") and not path.is_absolute():
+            path = base_dir / path
+        declared = None if path.suffix else declared_inputs(name)
+        if declared is not None and spec_path is None and deck is None:
+            spec_path, deck = declared_sources(name)
+        case = declared[1] if declared is not None else get_case(str(path) if path.suffix else name)
     if override is None:
-        return case
+        return case, spec_path, deck
     if not isinstance(override, dict):
         raise MatrixError(f"{where}: 'override' must be a table, found {override!r}")
-    return case_from_dict(_merge(case.to_dict(), override), where)
+    return case_from_dict(_merge(case.to_dict(), override), where), spec_path, deck
 
 
 def default_matrix() -> Matrix:
-    """Every registered backend x every OpenFAST reference case, at the cases' own settings."""
+    """Every registered backend x every OpenFAST reference case, at the cases' own settings, and x every case
+    the tolerance file declares with its own turbine whose files are there."""
     from harness.results.reference import reference_cases
+    from harness.run.inputs import declared_inputs, declared_sources
     from harness.run.registry import available_backends
 
-    entries = [MatrixEntry(b, get_case(c)) for b in sorted(available_backends()) for c in reference_cases()]
+    backends = sorted(available_backends())
+    entries = [MatrixEntry(b, get_case(c)) for b in backends for c in reference_cases()]
+    tol = load_tolerances()
+    for name, ct in tol.cases.items():
+        try:
+            found = declared_inputs(name, tol) if ct.declares_inputs else None
+        except KanewtError:
+            continue  # a declared deck outside the checkout (../shared) is not there
+        if found is not None:
+            spec_path, deck = declared_sources(name, tol)
+            entries += [MatrixEntry(b, found[1], spec_path=spec_path, deck=deck) for b in backends]
     return Matrix(path=None, spec_path=None, entries=entries)
+
+
+def _plugins(p: Path, raw: list[Any], local: Callable[[str], str]) -> tuple[list[str], dict[str, str]]:
+    """The matrix's ``[[plugin]]`` modules and the backend names each defines."""
+    from harness.run.store import _load_plugin_module
+
+    plugins: list[str] = []
+    plugin_backends: dict[str, str] = {}
+    for i, pl in enumerate(raw):
+        if not isinstance(pl, dict) or not isinstance(pl.get("module"), str):
+            raise MatrixError(f"{p}: plugin[{i}] needs a 'module' string")
+        mod = local(pl["module"])
+        plugins.append(mod)
+        fn = getattr(_load_plugin_module(mod), "backends", None)
+        if not callable(fn):
+            raise MatrixError(f"{p}: plugin[{i}] {mod} defines no backends() function")
+        for b in fn():
+            plugin_backends[b.name] = mod
+    return plugins, plugin_backends
 
 
 def load_matrix(path: str | Path | None) -> Matrix:
@@ -146,20 +197,7 @@ def load_matrix(path: str | Path | None) -> Matrix:
     if "refs" in doc and not isinstance(doc["refs"], str):
         raise MatrixError(f"{p}: 'refs' must be a folder name (a string), found {doc['refs']!r}")
     refs = str(base / doc["refs"]) if "refs" in doc else None
-    plugins: list[str] = []
-    plugin_backends: dict[str, str] = {}
-    for i, pl in enumerate(doc.get("plugin", [])):
-        if not isinstance(pl, dict) or not isinstance(pl.get("module"), str):
-            raise MatrixError(f"{p}: plugin[{i}] needs a 'module' string")
-        mod = local(pl["module"])
-        plugins.append(mod)
-        from harness.run.store import _load_plugin_module
-
-        fn = getattr(_load_plugin_module(mod), "backends", None)
-        if not callable(fn):
-            raise MatrixError(f"{p}: plugin[{i}] {mod} defines no backends() function")
-        for b in fn():
-            plugin_backends[b.name] = mod
+    plugins, plugin_backends = _plugins(p, doc.get("plugin", []), local)
 
     from harness.results.reference import reference_cases
     from harness.run.registry import available_backends
@@ -167,16 +205,29 @@ def load_matrix(path: str | Path | None) -> Matrix:
     def all_backends() -> list[str]:
         return sorted(set(available_backends()) | set(plugin_backends))
 
+    def turbine(entry: dict[str, Any], where: str) -> tuple[str | None, str | None]:
+        """The entry's own ``spec``/``deck`` (paths relative to the matrix file), or the matrix's spec."""
+        for key in ("spec", "deck"):
+            if key in entry and not isinstance(entry[key], str):
+                raise MatrixError(f"{where}: '{key}' must be a path (a string), found {entry[key]!r}")
+        if "spec" in entry and "deck" in entry:
+            raise MatrixError(f"{where}: give 'spec' or 'deck', not both")
+        if "deck" in entry:
+            return None, str((base / entry["deck"]).resolve())
+        return (str((base / entry["spec"]).resolve()) if "spec" in entry else spec_path), None
+
     entries: list[MatrixEntry] = []
     for i, t in enumerate(doc.get("task", [])):
         where = f"{p}: task[{i}]"
-        if not (isinstance(t, dict) and isinstance(t.get("backend"), str) and isinstance(t.get("case"), str)):
-            raise MatrixError(f"{where}: needs 'backend' and 'case' strings")
-        extra = sorted(set(t) - {"backend", "case", "label", "override"})
+        if not (isinstance(t, dict) and isinstance(t.get("backend"), str)
+                and (isinstance(t.get("case"), str) or ("case" not in t and isinstance(t.get("deck"), str)))):
+            raise MatrixError(f"{where}: needs 'backend' and 'case' strings (or a 'deck' for its own case)")
+        extra = sorted(set(t) - {"backend", "case", "label", "override", "spec", "deck"})
         if extra:
             raise MatrixError(f"{where}: unknown key(s) {', '.join(extra)}")
-        entries.append(MatrixEntry(t["backend"], _case(t["case"], t.get("override"), where, base),
-                                   plugin_backends.get(t["backend"]), str(t.get("label", ""))))
+        case, sp, dk = _case(t.get("case"), t.get("override"), where, base, *turbine(t, where))
+        entries.append(MatrixEntry(t["backend"], case, plugin_backends.get(t["backend"]), str(t.get("label", "")),
+                                   spec_path=sp, deck=dk))
     for i, pr in enumerate(doc.get("product", [])):
         where = f"{p}: product[{i}]"
         if not isinstance(pr, dict) or not isinstance(pr.get("backends"), list) or not isinstance(
@@ -184,10 +235,11 @@ def load_matrix(path: str | Path | None) -> Matrix:
             raise MatrixError(f"{where}: needs 'backends' and 'cases' lists")
         backends = all_backends() if "*" in pr["backends"] else [str(b) for b in pr["backends"]]
         cases = reference_cases() if "*" in pr["cases"] else [str(c) for c in pr["cases"]]
+        own = turbine(pr, where)
         for b in backends:
             for c in cases:
-                case = _case(c, pr.get("override"), where, base)
-                entries.append(MatrixEntry(b, case, plugin_backends.get(b)))
+                case, sp, dk = _case(c, pr.get("override"), where, base, *own)
+                entries.append(MatrixEntry(b, case, plugin_backends.get(b), spec_path=sp, deck=dk))
     if not entries:
         raise MatrixError(f"{p}: the matrix has no [[task]] or [[product]] entries")
     for e in entries:
@@ -232,10 +284,13 @@ def plan(matrix: Matrix, store: ResultStore, retry_failed: bool = False) -> list
     """One :class:`TaskState` per distinct task of ``matrix``, with the records already stored."""
     from harness.run.inputs import load_spec
 
-    spec = load_spec(matrix.spec_path)
+    specs: dict[tuple[str | None, str | None], Any] = {}
     states: dict[str, TaskState] = {}
     for e in matrix.entries:
-        t = make_task(e.backend, e.case, spec, spec_path=matrix.spec_path, plugin=e.plugin,
+        source = (e.spec_path or matrix.spec_path, e.deck)
+        if source not in specs:
+            specs[source] = load_spec(*source)
+        t = make_task(e.backend, e.case, specs[source], spec_path=source[0], plugin=e.plugin, deck=e.deck,
                       label=e.label or f"{e.backend}/{e.case.name}/tmax={e.case.sim.tmax:g}")
         if t.key in states:
             continue

@@ -52,16 +52,29 @@ def nightly_reference_folder(store: ResultStore, refs: str | os.PathLike[str] | 
 
 @dataclass
 class NightlyReferences:
-    """Reference lookup for the tasks of one nightly run (results cached per reference folder)."""
+    """Reference lookup for the tasks of one nightly run (results cached per reference folder). ``spec`` is
+    the matrix's turbine; a task that names its own (``spec_path``/``deck``) is looked up for that one."""
 
     folder: Path
     spec: TurbineSpec
     _loaded: dict[str, Result] = field(default_factory=dict)
+    _specs: dict[tuple[str | None, str | None], TurbineSpec] = field(default_factory=dict)
+
+    def spec_of(self, task: Task) -> TurbineSpec:
+        """The turbine of ``task``: its deck's or spec folder's when it names one, else the matrix's."""
+        if task.deck is None and task.spec_path is None:
+            return self.spec
+        key = (task.spec_path, task.deck)
+        if key not in self._specs:
+            from harness.run.inputs import load_spec
+
+            self._specs[key] = load_spec(task.spec_path, task.deck)
+        return self._specs[key]
 
     def find(self, task: Task) -> ReferenceEntry | str:
         """The reference of ``task`` or, when there is none, the library's message saying why."""
         try:
-            return find_reference(task.case_name, self.spec, task.case, [self.folder])
+            return find_reference(task.case_name, self.spec_of(task), task.case, [self.folder])
         except CaseError as exc:
             return str(exc)
 
@@ -96,8 +109,8 @@ def fill_references(states: Sequence[Any], store: ResultStore, refs: NightlyRefe
         result = store.load(st.task.key)
         provenance = {k: result.metadata[k] for k in OPENFAST_PROVENANCE if k in result.metadata}
         provenance.update(store_key=st.task.key, made_by="kanewt nightly", label=st.task.label)
-        folder = store_reference(result, st.task.case, refs.spec.name, spec_hash(refs.spec), refs.folder,
-                                 provenance)
+        spec = refs.spec_of(st.task)
+        folder = store_reference(result, st.task.case, spec.name, spec_hash(spec), refs.folder, provenance)
         written.append(str(folder))
         echo(f"nightly: stored the openfast run {st.task.label} as the reference of {st.task.case_name} in {folder}")
     return written

@@ -166,6 +166,7 @@ class Task:
     plugin: str | None = None
     label: str = ""
     identity: dict[str, Any] = field(default_factory=dict)
+    deck: str | None = None          # the turbine as an OpenFAST deck (instead of spec_path)
 
     @property
     def case_name(self) -> str:
@@ -182,12 +183,13 @@ class Task:
 
     def as_dict(self) -> dict[str, Any]:
         return {"key": self.key, "backend": self.backend, "case": self.case, "spec_path": self.spec_path,
-                "plugin": self.plugin, "label": self.label, "identity": self.identity}
+                "plugin": self.plugin, "label": self.label, "identity": self.identity, "deck": self.deck}
 
 
 def make_task(backend: str, case: Case, spec: Any, spec_path: str | None = None, plugin: str | None = None,
-              label: str = "") -> Task:
-    """The task of running ``backend`` on ``case`` with turbine ``spec``, with its store key."""
+              label: str = "", deck: str | None = None) -> Task:
+    """The task of running ``backend`` on ``case`` with turbine ``spec`` (read, where the task runs, from
+    ``spec_path`` or ``deck``; the embedded turbine without either), with its store key."""
     from harness.spec import spec_hash
 
     be = resolve_backend(backend, plugin)
@@ -198,7 +200,7 @@ def make_task(backend: str, case: Case, spec: Any, spec_path: str | None = None,
     blob = json.dumps(identity, sort_keys=True, separators=(",", ":")).encode()
     key = hashlib.sha256(blob).hexdigest()[:24]
     return Task(key=key, backend=backend, case=case.to_dict(), spec_path=spec_path, plugin=plugin,
-                label=label or f"{backend}/{case.name}", identity=identity)
+                label=label or f"{backend}/{case.name}", identity=identity, deck=deck)
 
 
 # ============================================================================ store
@@ -276,7 +278,7 @@ def _run(task: Task) -> Result:
     from harness.run.runner import check_finite, git_commit, run_backend
     from harness.spec import spec_hash
 
-    spec = load_spec(task.spec_path)
+    spec = load_spec(task.spec_path, task.deck)
     case = case_from_dict(task.case, f"task {task.label}")
     if task.plugin is None:
         return run_backend(task.backend, spec, case, quiet=True)

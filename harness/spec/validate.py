@@ -209,6 +209,9 @@ def _check_aero_blade(r: _Rules, spec: TurbineSpec) -> None:
     r.positive("aero_blade.BlChord", ab.BlChord)
     for name in ("BlCrvAC", "BlSwpAC", "BlCrvAng"):
         r.finite(f"aero_blade.{name}", getattr(ab, name))
+    if not np.any(np.asarray(ab.BlCrvAC, dtype=float)):
+        r.zero("aero_blade.BlCrvAng", ab.BlCrvAng, "AeroDyn sets it to 0 when every BlCrvAC is 0, "
+               "AeroDyn_IO.f90 ReadBladeInputs")
     ids = np.asarray(ab.BlAFID, dtype=float)
     for i, k in enumerate(ids):
         if not np.isfinite(k) or int(k) != k or not 1 <= int(k) <= len(spec.airfoils):

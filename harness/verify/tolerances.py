@@ -15,6 +15,11 @@ documented at the top of the file itself; in short, a case lists *checks*::
 Shared lists of checks live in ``[[checkset.NAME.check]]`` and are pulled into a case with
 ``checksets = ["NAME"]``. ``[drift]`` holds the golden-metric drift tolerances, ``[openfast]`` the stored
 OpenFAST wall times, ``[paper]`` the report channels (the paper's Figs 6-11).
+
+A case is by default the built-in case of its name on the embedded turbine; a case of another turbine names
+it (``spec``: a kanewt turbine folder or ``turbine.toml``; or ``deck``: an OpenFAST ``.fst``) and its case
+file (``case_file``; with a deck and no case file, the deck's own case), paths relative to the tolerance file
+(:func:`harness.run.inputs.declared_inputs` builds them).
 """
 
 from __future__ import annotations
@@ -57,7 +62,7 @@ HIGHER_IS_BETTER = ("correlation",)
 
 _CASE_KINDS = ("free_decay", "operating")
 _CHECK_KEYS = ("backends", "channels", "exclude", "min_ref_range", "metric", "tol", "min", "window", "note")
-_CASE_KEYS = ("kind", "ci_tmax", "spectrum_window", "checksets", "check")
+_CASE_KEYS = ("kind", "ci_tmax", "spectrum_window", "checksets", "check", "spec", "deck", "case_file")
 
 
 class TolerancesError(KanewtError):
@@ -157,6 +162,14 @@ class CaseTolerances:
     ci_tmax: float | None
     spectrum_window: Window
     checks: tuple[Check, ...]
+    spec_path: str | None = None     # the turbine (kanewt folder/toml), absolute; None: the embedded one
+    deck_path: str | None = None     # or an OpenFAST deck, absolute
+    case_path: str | None = None     # the case file, absolute; None: the built-in case (or the deck's own)
+
+    @property
+    def declares_inputs(self) -> bool:
+        """Whether the file names this case's turbine or case file (else: built-in case, embedded turbine)."""
+        return any(p is not None for p in (self.spec_path, self.deck_path, self.case_path))
 
     def checks_for(self, backend: str) -> list[Check]:
         return [c for c in self.checks if c.applies_to(backend)]
@@ -284,6 +297,16 @@ def _float_table(path: str, where: str, raw: Any) -> dict[str, float]:
     return {str(k): _number(path, where, str(k), v) for k, v in raw.items()}
 
 
+def _input_path(path: str, where: str, key: str, raw: Any) -> str | None:
+    """A file named by a case table, relative to the tolerance file's folder, made absolute."""
+    if raw is None:
+        return None
+    if not isinstance(raw, str) or not raw.strip():
+        raise _fail(path, where, f"'{key}' must be a path (a string), found {raw!r}")
+    p = Path(raw)
+    return str(p if p.is_absolute() else (Path(path).parent / p).resolve())
+
+
 def parse_tolerances(doc: Mapping[str, Any], path: str = "<tolerances>") -> Tolerances:
     """Build :class:`Tolerances` from the parsed TOML document."""
     allowed = ("format", "paper", "openfast", "drift", "checkset", "case")
@@ -322,8 +345,12 @@ def parse_tolerances(doc: Mapping[str, Any], path: str = "<tolerances>") -> Tole
             checks.extend(sets[s])
         checks.extend(_checks(path, where, body.get("check")))
         spectrum = _window(path, where, body.get("spectrum_window", "full"))
+        files = {k: _input_path(path, where, k, body.get(k)) for k in ("spec", "deck", "case_file")}
+        if files["spec"] is not None and files["deck"] is not None:
+            raise _fail(path, where, "give the turbine as 'spec' or as 'deck', not both")
         cases[name] = CaseTolerances(name=name, kind=kind, ci_tmax=ci_tmax, spectrum_window=spectrum,
-                                     checks=tuple(checks))
+                                     checks=tuple(checks), spec_path=files["spec"], deck_path=files["deck"],
+                                     case_path=files["case_file"])
     return Tolerances(path=path, paper_channels=paper, cases=cases,
                       drift=_float_table(path, "drift", doc.get("drift")),
                       openfast_walltime_s=_float_table(path, "openfast.walltime_s",

@@ -15,11 +15,10 @@ import pytest
 
 from harness.cli import main
 from harness.deck.reader import read_deck
-from harness.errors import DeckError, KanewtError, SpecError
+from harness.errors import DeckError, KanewtError
 from harness.physics.aero.from_spec import rotor_aero_from_spec
 from harness.physics.structure import turbine_parameters
 from harness.run.inputs import load_spec
-from harness.spec import default_spec
 from harness.spec.cases import case_from_deck, read_case
 from harness.spec.files import read_spec, write_spec
 from harness.spec.model import compare_specs, iter_fields
@@ -141,12 +140,15 @@ def test_windpact_spec_show(windpact_fst: Path, capsys: pytest.CaptureFixture[st
     assert "17 aerodynamic nodes, 4 airfoils" in out
 
 
-def test_windpact_aerodynamics_refuses_the_offsets(windpact_fst: Path) -> None:
-    """The aerodynamics does not model BlCrvAC/BlSwpAC yet: it refuses to build, naming the fields."""
+def test_windpact_aerodynamics_models_the_offsets(windpact_fst: Path) -> None:
+    """The shared aerodynamics builds the WindPACT rotor with its aerodynamic-centre offsets (BlCrvAC, BlSwpAC):
+    the Prandtl distances follow the offset line, which is longer than the span (AeroDyn's zLocal)."""
     spec = load_spec(deck=windpact_fst)
-    with pytest.raises(SpecError, match=r"aero_blade\.BlCrvAC\[1\]: must be 0 .*found -0\.0030018025"):
-        rotor_aero_from_spec(spec)
-    assert rotor_aero_from_spec(default_spec()).n_blades == 3  # no offsets: built
+    rot = rotor_aero_from_spec(spec)
+    assert rot.n_nodes == 17 and rot.offsets[4].tolist() == [-0.04361587, -0.23741081]
+    plain = rotor_aero_from_spec(spec.replace(aero_blade=dataclasses.replace(
+        spec.aero_blade, BlCrvAC=np.zeros(17), BlSwpAC=np.zeros(17))))
+    assert np.all(rot.stations.hub_const[0, 1:] > plain.stations.hub_const[0, 1:])
 
 
 def test_windpact_in_kanewts_format_reads_back_equal(windpact_fst: Path, tmp_path: Path,
