@@ -79,3 +79,29 @@ def test_bench_rotor_time_step_warm_start(benchmark) -> None:
     st = _state(30.726)
     res = benchmark(rot.evaluate, st, WIND, prev.warm)
     assert res.rotor["RtAeroCp"] == pytest.approx(0.4807, abs=2e-3)
+
+
+def test_bench_offset_motion_map(benchmark) -> None:
+    """OpenFAST's Line2-to-Line2 motion mapping of one state onto AeroDyn's offset nodes (the WindPACT: 3 blades,
+    ElastoDyn's 17 line-mesh nodes -> 17 AeroDyn nodes with BlCrvAC/BlSwpAC): positions and velocities."""
+    import numpy as np
+
+    from harness.paths import REFERENCE_DIR
+    from harness.physics.aero.from_spec import aero_centre_offsets
+    from harness.physics.mapping import Line2MotionMap
+    from harness.physics.structure import turbine_parameters
+    from harness.run.inputs import load_spec
+
+    spec = load_spec(REFERENCE_DIR / "windpact" / "turbine")
+    bp = turbine_parameters(spec).blade
+    mesh = np.concatenate([[0.0], bp.r_nodes, [bp.flex_length]])
+    mm = Line2MotionMap(mesh, spec.aero_blade.BlSpn, aero_centre_offsets(spec))
+    rng = np.random.default_rng(1)
+    pos, vel, omega = (rng.normal(size=(3, mesh.size, 3)) for _ in range(3))
+    frames = np.broadcast_to(np.eye(3), (3, mesh.size, 3, 3)).copy()
+
+    def step() -> np.ndarray:
+        x = mm.positions(pos, frames)
+        return mm.velocities(x, pos, vel, omega)
+
+    assert benchmark(step).shape == (3, 17, 3)

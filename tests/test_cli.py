@@ -233,4 +233,4 @@ def test_compare_runs_a_backend_on_the_spec_given(test_backend: str, tmp_path: P
     assert len(seen) == 1 and seen[0] != spec_hash(default_spec())
     assert main(["compare", test_backend, "--case", "rigid_rated_aero", "--spec", str(folder), "--write-golden",
                  "--json", str(tmp_path / "d.json")]) == 2
-    assert "--write-golden stores the golden metrics of the embedded turbine" in one_line_error(capsys)
+    assert "--write-golden stores the golden metrics of the case's own turbine" in one_line_error(capsys)

@@ -261,22 +261,29 @@ class Line2MotionMap:
         arm[..., 2] = xd[:, None] - xs[self.nodes]
         self.arms = arm
         self.has_offsets = bool(np.any(arm[..., :2] != 0.0))
+        # arm_matrices[k] (N, M): w_a arm_k(a) in the columns of the element's nodes a, so that the rotated
+        # arms sum to sum_k arm_matrices[k] @ G[..., :, k, :] (three matrix products)
+        am = np.zeros((3, xd.size, xs.size))
+        rows = np.arange(xd.size)
+        for a in range(2):
+            am[:, rows, self.nodes[:, a]] += (self.weights[:, a, None] * arm[:, a, :]).T
+        self.arm_matrices = am
 
     def positions(self, src_pos: FloatArray, src_frames: FloatArray) -> FloatArray:
         """Destination positions (..., N, 3) from the source positions (..., M, 3) and frames
         (..., M, 3, 3) (rows j1, j2, j3, class docstring)."""
-        x = src_pos[..., self.nodes, :]                                              # (..., N, 2, 3)
-        g = src_frames[..., self.nodes, :, :]                                        # (..., N, 2, 3, 3)
-        x = x + np.einsum("nak,...nakx->...nax", self.arms, g)
-        return np.einsum("na,...nax->...nx", self.weights, x)
+        out = self.matrix @ src_pos
+        for k in range(3):
+            out += self.arm_matrices[k] @ src_frames[..., k, :]
+        return out
 
     def velocities(self, dst_pos: FloatArray, src_pos: FloatArray, src_vel: FloatArray, src_omega: FloatArray
                    ) -> FloatArray:
         """Destination velocities (..., N, 3) at the destination positions ``dst_pos`` (..., N, 3) from the
-        source positions, velocities and angular velocities (..., M, 3)."""
-        rel = dst_pos[..., :, None, :] - src_pos[..., self.nodes, :]
-        v = src_vel[..., self.nodes, :] + _cross(src_omega[..., self.nodes, :], rel)
-        return np.einsum("na,...nax->...nx", self.weights, v)
+        source positions, velocities and angular velocities (..., M, 3):
+        ``sum_n w_n [v_n + omega_n x (x_D - x_n)] = W v + (W omega) x x_D - W (omega x x)``."""
+        w = self.matrix
+        return w @ src_vel + _cross(w @ src_omega, dst_pos) - w @ _cross(src_omega, src_pos)
 
 
 def _as_points(s: ArrayLike, axis: FloatArray, what: str) -> FloatArray:
