@@ -87,7 +87,8 @@ def report_cases(cases: Sequence[str], backends: Sequence[str], out_root: Path, 
         ref = load_reference(case.name, spec, case.to_dict(), refs)
         entries = collect_entries(case, backends, store, spec, spec_path=case_spec_path, deck=case_deck, run=run,
                                   echo=echo)
-        reports.append(build_case_report(case.name, entries, out_root, tolerances=tol, ref=ref, echo=echo))
+        reports.append(build_case_report(case.name, entries, out_root, tolerances=tol, ref=ref,
+                                         settings=case.to_dict(), echo=echo))
     if index:
         path = build_index(out_root)
         if echo:
