@@ -29,4 +29,17 @@ def backends() -> list[Backend]:
         name="openfast",
         description="OpenFAST v5 (ElastoDyn, AeroDyn, InflowWind, ServoDyn) on the deck kanewt writes for the case",
         simulate=simulate, version=version, modes=modes_for_case, campbell=campbell_for_case,
-        fingerprint=fingerprint)]
+        fingerprint=fingerprint, unavailable=_unavailable)]
+
+
+def _unavailable() -> str | None:
+    """Why OpenFAST cannot run here (no executable found, :func:`backends.openfast.executable.find_executable`),
+    or None."""
+    from backends.openfast.executable import find_executable
+    from harness.errors import KanewtError
+
+    try:
+        find_executable()
+    except KanewtError as exc:
+        return str(exc)
+    return None
