@@ -183,3 +183,25 @@ override = { sim = { tmax = 2.0 } }
     assert div["status"] == "failed" and "unstable" in div["error"]["message"]
     assert "1 ok, 3 failed" in run.stdout and "FAILED: diverging: SimulationError" in run.stdout
     assert len(list((store / "results").glob("*.outb"))) == 1  # only the good result is stored
+
+
+def test_star_leaves_out_openfast_without_an_executable(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``backends = ["*"]`` runs only the backends that can run here: with no OpenFAST executable (no
+    KANEWT_OPENFAST, no ``openfast`` on PATH) the openfast backend is left out with the executable lookup's own
+    reason; named explicitly it stays in the matrix (and its tasks fail with that reason)."""
+    monkeypatch.delenv("KANEWT_OPENFAST", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))
+    m = tmp_path / "m.toml"
+    m.write_text('[[product]]\nbackends = ["*"]\ncases = ["free_decay_parked"]\n')
+    matrix = load_matrix(m)
+    assert "openfast" not in {e.backend for e in matrix.entries} and "kane_native" in {e.backend for e in
+                                                                                          matrix.entries}
+    assert "no OpenFAST executable found" in matrix.left_out["openfast"]
+    m.write_text('[[product]]\nbackends = ["openfast", "kane_native"]\ncases = ["free_decay_parked"]\n')
+    assert {e.backend for e in load_matrix(m).entries} == {"openfast", "kane_native"}
+    exe = tmp_path / "openfast"                    # an executable on PATH makes it part of "*" again (found,
+    exe.write_text("#!/bin/sh\nexit 0\n")          # not yet run: the version probe happens when a task runs)
+    exe.chmod(0o755)
+    m.write_text('[[product]]\nbackends = ["*"]\ncases = ["free_decay_parked"]\n')
+    matrix = load_matrix(m)
+    assert "openfast" in {e.backend for e in matrix.entries} and not matrix.left_out

@@ -98,6 +98,8 @@ class Matrix:
     entries: list[MatrixEntry]
     plugins: list[str] = field(default_factory=list)
     refs: str | None = None
+    #: backends a ``"*"`` left out, with the reason (:attr:`harness.run.registry.Backend.unavailable`)
+    left_out: dict[str, str] = field(default_factory=dict)
 
 
 def _merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
@@ -202,8 +204,19 @@ def load_matrix(path: str | Path | None) -> Matrix:
     from harness.results.reference import reference_cases
     from harness.run.registry import available_backends
 
+    left_out: dict[str, str] = {}
+
     def all_backends() -> list[str]:
-        return sorted(set(available_backends()) | set(plugin_backends))
+        """Every registered and plugin backend that can run here (``"*"``); the others go to ``left_out``."""
+        names = []
+        for name in sorted(set(available_backends()) | set(plugin_backends)):
+            be = available_backends().get(name)
+            why = be.unavailable() if be is not None and be.unavailable is not None else None
+            if why:
+                left_out[name] = why
+            else:
+                names.append(name)
+        return names
 
     def turbine(entry: dict[str, Any], where: str) -> tuple[str | None, str | None]:
         """The entry's own ``spec``/``deck`` (paths relative to the matrix file), or the matrix's spec."""
@@ -244,7 +257,7 @@ def load_matrix(path: str | Path | None) -> Matrix:
         raise MatrixError(f"{p}: the matrix has no [[task]] or [[product]] entries")
     for e in entries:
         resolve_backend(e.backend, e.plugin)  # unknown backend: fail now, naming it
-    return Matrix(path=str(p), spec_path=spec_path, entries=entries, plugins=plugins, refs=refs)
+    return Matrix(path=str(p), spec_path=spec_path, entries=entries, plugins=plugins, refs=refs, left_out=left_out)
 
 
 # ============================================================================ planning and running
@@ -431,6 +444,8 @@ def run_nightly(matrix: Matrix, store: ResultStore, *, scheduler: str | None = N
     t0 = time.perf_counter()
     tol = tolerances or load_tolerances()
     references = NightlyReferences(nightly_reference_folder(store, refs, matrix.refs), load_spec(matrix.spec_path))
+    for name, why in matrix.left_out.items():
+        echo(f"nightly: {name} left out of the matrix's \"*\": {why}")
     states = plan(matrix, store, retry_failed)
     pending = [s for s in states if s.record is None]
     cached = len(states) - len(pending)

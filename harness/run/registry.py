@@ -141,6 +141,10 @@ class Backend:
     #: backend whose results do not depend on kanewt's physics (``openfast``: a deck run by an external program)
     #: declares its own, so that it is not recomputed when another backend's code changes.
     fingerprint: Callable[[TurbineSpec, Case], str] | None = None
+    #: ``unavailable() -> str | None``: why the backend cannot run on this machine (an external program it drives
+    #: is missing), or None when it can. A matrix's ``"*"`` leaves such a backend out, saying why; naming it
+    #: explicitly still runs it (and fails with that reason). ``None``: always available.
+    unavailable: Callable[[], str | None] | None = None
 
 
 def _collect() -> tuple[dict[str, Backend], dict[str, str]]:
