@@ -175,6 +175,23 @@ def _plugins(p: Path, raw: list[Any], local: Callable[[str], str]) -> tuple[list
     return plugins, plugin_backends
 
 
+def _runnable_backends(plugin_backends: dict[str, str], left_out: dict[str, str]) -> list[str]:
+    """Every registered and plugin backend that can run here (a matrix's ``"*"``); the others go to ``left_out``
+    with the reason (:attr:`harness.run.registry.Backend.unavailable`)."""
+    from harness.run.registry import available_backends
+
+    registered = available_backends()
+    names = []
+    for name in sorted(set(registered) | set(plugin_backends)):
+        be = registered.get(name)
+        why = be.unavailable() if be is not None and be.unavailable is not None else None
+        if why:
+            left_out[name] = why
+        else:
+            names.append(name)
+    return names
+
+
 def load_matrix(path: str | Path | None) -> Matrix:
     """Read a matrix file (format in the module docstring); ``None`` gives :func:`default_matrix`."""
     if path is None:
@@ -202,21 +219,11 @@ def load_matrix(path: str | Path | None) -> Matrix:
     plugins, plugin_backends = _plugins(p, doc.get("plugin", []), local)
 
     from harness.results.reference import reference_cases
-    from harness.run.registry import available_backends
 
     left_out: dict[str, str] = {}
 
     def all_backends() -> list[str]:
-        """Every registered and plugin backend that can run here (``"*"``); the others go to ``left_out``."""
-        names = []
-        for name in sorted(set(available_backends()) | set(plugin_backends)):
-            be = available_backends().get(name)
-            why = be.unavailable() if be is not None and be.unavailable is not None else None
-            if why:
-                left_out[name] = why
-            else:
-                names.append(name)
-        return names
+        return _runnable_backends(plugin_backends, left_out)
 
     def turbine(entry: dict[str, Any], where: str) -> tuple[str | None, str | None]:
         """The entry's own ``spec``/``deck`` (paths relative to the matrix file), or the matrix's spec."""
