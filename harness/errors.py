@@ -15,6 +15,7 @@ __all__ = [
     "OutFileError",
     "ChannelError",
     "SimulationError",
+    "UnsupportedCaseError",
 ]
 
 
@@ -54,6 +55,13 @@ class MissingDeckFile(DeckError):
 
 class CaseError(KanewtError):
     """A load case is ill-formed or inconsistent with the model."""
+
+
+class UnsupportedCaseError(CaseError, NotImplementedError):
+    """A backend's model cannot run this case by its definition (e.g. a controller DLL for a model with a
+    prescribed rotor speed, aerodynamics for a structure-only backend). A :class:`CaseError` (exit 2 in the
+    CLI) and a ``NotImplementedError``, so that the results store and the nightly record it as "unsupported"
+    (:func:`harness.run.store.classify_exception`), not as a failure."""
 
 
 class SpecError(KanewtError):

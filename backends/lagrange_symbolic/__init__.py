@@ -20,6 +20,7 @@ def backends() -> list[Backend]:
     from backends.lagrange_symbolic.derive import METHODS, PAIRS
     from backends.lagrange_symbolic.dofsets import CI_SETS, DOF_SETS, resolve_dofs
     from backends.lagrange_symbolic.labour import labour
+    from backends.lagrange_symbolic.scope import SCOPE
     from harness.results import kanewt_version
     from harness.run.capabilities import Derivation
     from harness.run.registry import Backend
@@ -48,10 +49,10 @@ def backends() -> list[Backend]:
     return [
         Backend(name="lagrange_symbolic",
                 description="ElastoDyn-class model derived symbolically by Euler-Lagrange (symengine or sympy)",
-                simulate=lagrange, version=kanewt_version, derivation=derivation,
+                simulate=lagrange, version=kanewt_version, derivation=derivation, scope=SCOPE,
                 campbell=campbell("lagrange_symbolic", "lagrange_se", ("lagrange", "lagrange_se"))),
         Backend(name="kane_symbolic",
                 description="ElastoDyn-class model derived symbolically by Kane's method (symengine or sympy)",
-                simulate=kane, version=kanewt_version,
+                simulate=kane, version=kanewt_version, scope=SCOPE,
                 campbell=campbell("kane_symbolic", "kane_se", ("kane", "kane_se"))),
     ]

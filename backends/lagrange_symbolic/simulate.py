@@ -9,8 +9,14 @@
   (:func:`harness.physics.initial.wrap_azimuth`).
 * Loads: gravity, structural stiffness and damping, drivetrain and ServoDyn's yaw spring-damper are in
   the symbolic equations; the generator torque of the shared controller (``harness.physics.controller.simple_vs``,
-  ``VSContrl = 1``) is added as the generalized force ``-GBRatio T_gen`` on GeAz. Aerodynamic cases are
-  refused (the blade-load coupling to ``harness.physics.aero`` is not part of this backend yet).
+  ``VSContrl = 1``) is added as the generalized force ``-GBRatio T_gen`` on GeAz.
+* Scope (:data:`backends.lagrange_symbolic.scope.SCOPE`, the registry's ``scope`` capability): the
+  structure only. Aerodynamic cases are refused: the blade-load coupling to ``harness.physics.aero``
+  (AeroDyn's line loads projected on the symbolic partial velocities) is not part of these backends. Cases
+  with a controller DLL are refused too: the blade pitch is a constant parameter substituted into the
+  derived equations (``SymbolicModel(..., pitch=)``), so the DLL's time-varying pitch command has nowhere to
+  go (and without aerodynamics neither the pitch nor the DLL's torque would be meaningful). Both refusals
+  are :class:`harness.errors.UnsupportedCaseError` ("unsupported" in the store, exit 2 in the CLI).
 * Outputs (OpenFAST names and units, ElastoDyn.f90 ``ED_CalcOutput``): ``Q_*``, ``QD_*``,
   ``OoPDefl1..3`` and ``IPDefl1..3`` (tip deflection in the coned frame), ``TipDzb1``, ``TTDspFA``,
   ``TTDspSS = -(q_TSS1 + q_TSS2)``, ``TTDspAx``, ``NacYaw``, ``RotSpeed`` = ``LSSTipVxa`` (rpm, includes
@@ -24,7 +30,7 @@ from collections.abc import Callable
 import numpy as np
 
 from backends.lagrange_symbolic.numeric import SymbolicModel
-from harness.errors import CaseError
+from backends.lagrange_symbolic.scope import SCOPE
 from harness.physics.controller.simple_vs import generator_torque_fn
 from harness.physics.initial import initial_state, wrap_azimuth
 from harness.physics.integrate import STEPPERS, integrate_fixed_step
@@ -36,6 +42,7 @@ from harness.spec.dofs import ANGULAR_DOFS, BLADE_MODES, DOF_NAMES, I_DRTR, I_GE
 from harness.spec.model import TurbineSpec
 
 RPM = 30.0 / np.pi
+
 
 
 def outputs(params: TurbineParameters, pitch: float, q: np.ndarray, u: np.ndarray) -> tuple[dict, dict]:
@@ -92,9 +99,7 @@ def simulate_case(spec: TurbineSpec, case: Case, backend: str, default_method: s
     """Run ``case`` with the model derived by option ``method`` (default ``default_method``, one of
     ``methods``); see the module docstring."""
     opts = options.checked(backend, symbolic_options(default_method, methods))
-    if case.aero_enabled:
-        raise CaseError(f"{backend}: case {case.name!r} has aerodynamics on; the symbolic backends run "
-                        "structural cases only (aero off) for now")
+    SCOPE.check(backend, case)
     method = opts["method"]
     params = turbine_parameters(spec)
     dofs = list(dofs_from_flags(case.dofs))

@@ -7,7 +7,12 @@ interpolation kane_native uses, so both see the aerodynamics at the same points.
 *global blade frame* of the literature model: the undeflected blade frame of the rotor, rows
 ``i1 = R.x`` (out of plane, downwind), ``i2 = i3 x i1`` (in plane, opposite to the blade's motion),
 ``i3 = e_k`` (along the blade), identical at every node of a blade (no elastic slopes, no cone, no tilt);
-the pitch is the case's BlPitch for the aerodynamics only (structurally the blades are unpitched).
+the pitch ``pitch`` (3,) rad, one per blade, is set by the simulation before every evaluation (a prescribed
+time series, :mod:`backends.reduced.pitch`) and enters the aerodynamics only (structurally the blades are
+unpitched): it turns AeroDyn's node frames and the offsets below. Every node sees the wind of the case's
+InflowWind field at its own position and at the time of the evaluation
+(:meth:`harness.physics.aero.rotor.RotorAero.evaluate`, ``t=``): a uniform wind's time series or a TurbSim
+field.
 AeroDyn's aerodynamic-centre offsets ``BlCrvAC``, ``BlSwpAC`` (given at zero pitch) sit along the pitched
 frame's ``j1 = cos(p) i1 - sin(p) i2`` and ``j2 = sin(p) i1 + cos(p) i2`` and move with the rotor's angular
 velocity: ``p_j += BlCrvAC_j j1 + BlSwpAC_j j2``, ``v_j += omega x (BlCrvAC_j j1 + BlSwpAC_j j2)``, which is
@@ -30,7 +35,7 @@ from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
 from harness.physics.aero.channels import aero_output_units as output_units
 from harness.physics.aero.from_spec import aero_centre_offsets, rotor_aero_from_spec, wind_from_case
 from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, WarmStart
-from harness.physics.inflow import WindField
+from harness.physics.inflow import INFLOW_UNITS, WindField, inflow_channels
 from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
@@ -116,11 +121,18 @@ class ReducedAero:
         _, _, w_r, _ = self.model.rotor(q, u, t)
         return (np.einsum("knrx,knx->r", v_r, f_st) + w_r @ m_st.sum(axis=(0, 1))) * self.dr
 
-    def outputs(self) -> dict[str, float]:
-        """Rotor and blade-1 node channels of the last evaluation (AeroDyn names and units)."""
+    def outputs(self, t: float) -> dict[str, float]:
+        """Rotor and blade-1 node channels of the last evaluation (AeroDyn names and units) and InflowWind's
+        ``Wind1VelX/Y/Z`` (m/s) at its output point at ``t`` (s)."""
         res = self.last
         assert res is not None
         out = {k: float(v) for k, v in res.rotor.items() if k in AERO_UNITS}
         units = output_units(len(self.aero.out_nodes))
         out.update({k: v for k, v in res.node_channels((0,)).items() if k in units})
+        out.update(inflow_channels(self.wind, t))
         return out
+
+    @property
+    def units(self) -> dict[str, str]:
+        """Units of :meth:`outputs`' channels."""
+        return {**output_units(len(self.aero.out_nodes)), **INFLOW_UNITS}

@@ -3,7 +3,15 @@
 The scheme is kane_native's (``backends.kane_native.simulate``), so that differences between the two come
 from the models: ElastoDyn's ABM4 (RK4 for the first three steps) at the case's ``dt``; the generalized
 aerodynamic forces are computed once per step from the state at ``t_n`` and extrapolated linearly through
-their values at ``t_{n-1}`` and ``t_n`` within the step (OpenFAST ``InterpOrder = 1``).
+their values at ``t_{n-1}`` and ``t_n`` within the step (OpenFAST ``InterpOrder = 1``). The blade pitch is a
+prescribed per-blade time series (:mod:`backends.reduced.pitch`, option ``pitch``), set before the
+aerodynamics at ``t_n`` is evaluated, as AeroDyn at ``t_n`` sees ElastoDyn's ``BlPitch`` at ``t_n``; the wind of
+every node is InflowWind's at its own position at ``t_n``.
+
+Control: the rotor speed is constant by definition, so there is no ServoDyn torque path (``GenTq`` and
+``GenPwr`` are not output: no generator DOF for a torque to act on) and a case with a controller DLL runs only
+with a prescribed pitch (why: :mod:`backends.reduced.pitch`); a case without one (``PCMode = 0``) holds
+``PitNeut = BlPitch`` on every blade, as ServoDyn does.
 
 Initial state (ElastoDyn ``Init_ContStates`` restricted to the reduced DOFs, in the reduced model's own
 kinematics, where the tower-top deflection is ``phi(top) q``): ``q_TFA1 = TTDspFA / phi_FA(top)``,
@@ -16,7 +24,9 @@ Outputs with OpenFAST names, units and signs: ``OoPDefl{k} = phi_F1(tip) q_BkF1`
 downwind shaft, ElastoDyn's ``i1``), ``IPDefl{k} = 0`` (no in-plane deflection: the in-plane shape is the
 edge mode's, not a DOF), ``TTDspFA = phi_FA(top) q_TFA1``, ``TTDspSS = -phi_SS(top) q_TSS1`` (ElastoDyn's
 q_TSS points along -y), ``NacYaw = 0``, ``Azimuth``, ``RotSpeed = LSSTipVxa = Omega`` (constant),
-``BldPitch1``, ``Q_*``/``QD_*`` of the five DOFs, and the AeroDyn rotor and blade-1 node channels.
+``BldPitch1..3`` (deg, the prescribed pitch at ``t_n``; ``BlPitchC1..3`` are not output, no controller
+commands it), ``Q_*``/``QD_*`` of the five DOFs, the AeroDyn rotor and blade-1 node channels and InflowWind's
+``Wind1VelX/Y/Z`` (m/s).
 """
 
 from __future__ import annotations
@@ -25,9 +35,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from backends.reduced.coupling import ReducedAero, output_units
+from backends.reduced.coupling import ReducedAero
 from backends.reduced.derive import DOF_NAMES, NB, NDOF
 from backends.reduced.model import I_B1F1, I_TFA1, I_TSS1, ReducedModel
+from backends.reduced.pitch import CASE, PitchSchedule, pitch_schedule
 from harness.errors import SimulationError
 from harness.physics.initial import initial_blade_modes
 from harness.physics.integrate import ABM4, first_nonfinite_channel
@@ -37,15 +48,16 @@ from harness.run.registry import Option, SimOptions
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
-#: The backend's option: ``tower_rotation`` (false: the literature model; true: with tower-top rotation).
-OPTIONS = {"tower_rotation": Option(False)}
+#: The backend's options: ``tower_rotation`` (false: the literature model; true: with tower-top rotation) and
+#: ``pitch`` (the blade pitch's source: "case", "reference" or a result file; :mod:`backends.reduced.pitch`).
+OPTIONS = {"tower_rotation": Option(False), "pitch": Option(CASE)}
 RPM = 30.0 / np.pi
 STRUCT_UNITS = {
     "Azimuth": "(deg)",
     "RotSpeed": "(rpm)",
     "LSSTipVxa": "(rpm)",
     "NacYaw": "(deg)",
-    "BldPitch1": "(deg)",
+    **{f"BldPitch{k}": "(deg)" for k in (1, 2, 3)},
     **{f"OoPDefl{k}": "(m)" for k in (1, 2, 3)},
     **{f"IPDefl{k}": "(m)" for k in (1, 2, 3)},
     "TTDspFA": "(m)",
@@ -106,8 +118,14 @@ def simulate(
     case: Case,
     progress: Callable[[float, float], None] | None = None,
     tower_rotation: bool = False,
+    pitch: PitchSchedule | None = None,
 ) -> Result:
-    """Run ``case`` with the reduced model (module docstring); returns the outputs every ``dt_out``."""
+    """Run ``case`` with the reduced model (module docstring); returns the outputs every ``dt_out``.
+
+    ``pitch``: the blade pitch per blade over time (default: the case's, :func:`~backends.reduced.pitch.
+    pitch_schedule` with ``"case"``, which refuses a case with a controller DLL).
+    """
+    pitch = pitch or pitch_schedule(spec, case, CASE)
     params = turbine_parameters(spec)
     model = ReducedModel.from_case(params, case, tower_rotation=tower_rotation)
     aero = ReducedAero(model, spec, case) if case.aero_enabled else None
@@ -122,13 +140,16 @@ def simulate(
     for n in range(case.n_steps + 1):
         t = n * dt
         q, u = x[:NDOF], x[NDOF:]
+        theta = pitch(t)
+        if aero is not None:
+            aero.pitch = theta
         qa = aero(t, q, u) if aero is not None else zero
         xdot = np.concatenate([u, model.accelerations(q, u, t, qa)])
         if n % every == 0:
             row = structural_outputs(model, t, q, u)
-            row["BldPitch1"] = float(case.initial.BlPitch)
+            row.update({f"BldPitch{k + 1}": float(np.rad2deg(theta[k])) for k in range(NB)})
             if aero is not None:
-                row.update(aero.outputs())
+                row.update(aero.outputs(t))
             rows.append(row)
             times.append(t)
             if progress is not None:
@@ -147,7 +168,7 @@ def simulate(
         x = stepper.step(n, t, x, xdot, rhs)
         _check(x, n + 1, t + dt)
     names = list(rows[0])
-    units = {**STRUCT_UNITS, **output_units(len(case.outputs.blade_nodes))}
+    units = {**STRUCT_UNITS, **(aero.units if aero is not None else {})}
     data = np.array([[r[nm] for nm in names] for r in rows])
     ignored = [k for k in ("IPDefl",) if getattr(case.initial, k) != 0.0]
     meta = {
@@ -158,6 +179,7 @@ def simulate(
         + (" + tower-top rotation" if tower_rotation else ""),
         "tower_rotation": tower_rotation,
         "ignored_initial": ignored,
+        "pitch": pitch.source,
     }
     return Result(
         np.array(times),
@@ -169,8 +191,8 @@ def simulate(
 
 def run_case(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
     """The registered backend's entry point. Option ``tower_rotation=false|true`` (default false: the
-    literature model; true: the variant with tower-top rotation, see :mod:`backends.reduced.derive`)."""
+    literature model; true: the variant with tower-top rotation, see :mod:`backends.reduced.derive`) and option
+    ``pitch=case|reference|FILE`` (default case; :mod:`backends.reduced.pitch`)."""
     opts = options.checked("reduced", OPTIONS)
-    if case.control.uses_dll:
-        raise NotImplementedError("reduced: the Bladed-DLL controller (VSContrl = 5 / PCMode = 5) is not wired in yet")
-    return simulate(spec, case, progress=options.progress, tower_rotation=opts["tower_rotation"])
+    schedule = pitch_schedule(spec, case, str(opts["pitch"]))
+    return simulate(spec, case, progress=options.progress, tower_rotation=opts["tower_rotation"], pitch=schedule)

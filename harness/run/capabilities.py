@@ -6,7 +6,11 @@ A :class:`harness.run.registry.Backend` may carry
   deflections and rates, with the rotor turning at ``rotor_rpm`` (the loss-of-dynamics study's
   side-to-side modes);
 * ``derivation``: a :class:`Derivation`, for a backend that derives its equations of motion
-  symbolically by several methods (the derivation-cost study).
+  symbolically by several methods (the derivation-cost study);
+* ``scope``: a :class:`SimulationScope`, for a backend whose ``simulate`` covers only part of the cases
+  (structure only, no controller DLL, no time-varying pitch), each limit with its reason; its
+  :meth:`SimulationScope.check` raises :class:`harness.errors.UnsupportedCaseError` (an "unsupported" run in
+  the store and the nightly, exit 2 in the CLI).
 
 A study reaches these through the registry only (``get_backend(name).linear_model``), never by importing
 a backend.
@@ -18,13 +22,15 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from harness.errors import UnsupportedCaseError
+
 if TYPE_CHECKING:
     import numpy as np
 
     from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
-__all__ = ["Derivation", "LinearModel", "LinearModelFn", "MeasureJob"]
+__all__ = ["Derivation", "LinearModel", "LinearModelFn", "MeasureJob", "SimulationScope"]
 
 
 @dataclass(frozen=True)
@@ -84,3 +90,33 @@ class Derivation:
     resolve_dofs: Callable[[str], tuple[str, tuple[str, ...]]]
     worker: str
     labour: Callable[[Sequence[str]], dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class SimulationScope:
+    """Which cases a backend's ``simulate`` runs, with the reason for each limit (``None``: no limit).
+
+    * ``no_aerodynamics``: why cases with ``[aero] enabled = true`` are refused (AeroDyn/InflowWind not
+      coupled: the model only simulates its structure);
+    * ``no_controller_dll``: why cases with a Bladed-style DLL (``VSContrl = 5`` or ``PCMode = 5``) are
+      refused (the DLL's time-varying pitch and torque commands are not inputs of the model).
+    """
+
+    no_aerodynamics: str | None = None
+    no_controller_dll: str | None = None
+
+    def refusal(self, case: Case) -> str | None:
+        """Why ``case`` is outside the scope, or None when the backend can run it."""
+        if self.no_aerodynamics is not None and case.aero_enabled:
+            return f"case {case.name!r} has aerodynamics on; {self.no_aerodynamics}"
+        if self.no_controller_dll is not None and case.control.uses_dll:
+            return (f"case {case.name!r} calls a controller DLL (VSContrl = {case.control.VSContrl}, "
+                    f"PCMode = {case.control.PCMode}); {self.no_controller_dll}")
+        return None
+
+    def check(self, backend: str, case: Case) -> None:
+        """Raise :class:`harness.errors.UnsupportedCaseError` naming ``backend`` when ``case`` is outside the
+        scope."""
+        why = self.refusal(case)
+        if why is not None:
+            raise UnsupportedCaseError(f"{backend}: {why}")

@@ -25,7 +25,7 @@ from harness.errors import CaseError, KanewtError
 
 if TYPE_CHECKING:
     from harness.results import Result
-    from harness.run.capabilities import Derivation, LinearModelFn
+    from harness.run.capabilities import Derivation, LinearModelFn, SimulationScope
     from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
@@ -134,6 +134,9 @@ class Backend:
     campbell: Callable[..., list[list[Any]]] | None = None
     linear_model: LinearModelFn | None = None
     derivation: Derivation | None = None
+    #: which cases ``simulate`` runs (:class:`harness.run.capabilities.SimulationScope`, each limit with its
+    #: reason); ``None``: every case.
+    scope: SimulationScope | None = None
     #: ``fingerprint(spec, case) -> str``: what determines the backend's results besides the turbine, the case and
     #: :attr:`version`, for the key of the results store (:func:`harness.run.store.make_task`). ``None``: the
     #: source files of the backend's package and of the harness modules every backend builds on
