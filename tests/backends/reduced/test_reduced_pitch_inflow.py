@@ -11,6 +11,7 @@ Facts checked:
 * a uniform wind step reaches every node at its own time: for the rigid rotor (no structural velocity along
   the shaft) the disk-averaged inflow ``RtVAvgxh`` equals the file's speed at every output time (1e-12), so a
   lag of one step (0.005 s, 2 m/s during the ramp) would fail;
+* a TurbSim field reaches them at its frozen-turbulence time ``t + (x0 - x)/U_mean`` likewise;
 * a case with a DLL is refused with the reason (an "unsupported" run), and runs with the pitch of a file.
 """
 
@@ -29,8 +30,11 @@ from backends.reduced.pitch import PitchSchedule, pitch_schedule
 from backends.reduced.simulate import simulate
 from harness.errors import CaseError, UnsupportedCaseError
 from harness.physics.aero.from_spec import aero_centre_offsets, rotor_aero_from_spec, wind_from_case
+from harness.physics.inflow import write_turbsim
 from harness.physics.structure import turbine_parameters
 from harness.results import Result, write_out
+from harness.results.library import load_reference
+from harness.run.inputs import case_inputs
 from harness.run.runner import run_backend
 from harness.run.store import classify_exception
 from harness.spec import default_spec
@@ -114,6 +118,27 @@ def test_uniform_wind_step_reaches_the_nodes_at_its_time(tmp_path: Path) -> None
     assert res["RtAeroFxh"][-1] > 1.3 * res["RtAeroFxh"][0]    # the step loads the rotor
 
 
+def test_turbsim_field_reaches_the_nodes_at_its_frozen_time(tmp_path: Path) -> None:
+    """A TurbSim file uniform over its grid with u ramping 8 -> 10 m/s over the planes tau = 7.1..7.3 s
+    (U_mean = 10 m/s, half-width Y_hw = 70 m, so a rotor-plane point, x = 0, sees tau = t + 7 s): RtVAvgxh of the
+    rigid rotor and Wind1VelX equal u(t + 7 s) at every output time (1e-6 relative: the file's float32)."""
+    planes = np.arange(301) * 0.05      # 15 s: the coverage check asks for the upwind edge of the rotor disk
+    u = np.interp(planes, [0.0, 7.1, 7.3, 15.0], [8.0, 8.0, 10.0, 10.0])
+    vel = np.zeros((planes.size, 3, 3, 3))
+    vel[..., 0] = u[:, None, None]
+    write_turbsim(tmp_path / "ramp.bts", vel, dz=70.0, dy=70.0, dt=0.05, mean_speed=10.0, hub_height=90.0,
+                  z_bottom=20.0, scaling=[[1000.0, -10000.0], [1000.0, 0.0], [1000.0, 0.0]])
+    (tmp_path / "ts.toml").write_text(
+        'name = "ts_ramp"\n[wind]\ntype = "turbsim"\nfile = "ramp.bts"\n'
+        '[dofs]\nTwFADOF1 = false\nTwSSDOF1 = false\nFlapDOF1 = false\n[initial]\nRotSpeed = 12.1\n'
+        '[sim]\ntmax = 0.4\ndt = 0.005\ndt_out = 0.005\n')
+    res = run_backend("reduced", SPEC, read_case(tmp_path / "ts.toml"))
+    expect = np.interp(res.time + 7.0, planes, u)
+    np.testing.assert_allclose(res["RtVAvgxh"], expect, rtol=1e-6)
+    np.testing.assert_allclose(res["Wind1VelX"], expect, rtol=1e-6)
+    assert expect[0] == 8.0 and expect[-1] == 10.0
+
+
 def _dll_case(folder: Path) -> Path:
     """A case calling a (never loaded) DLL for torque and pitch at 11.4 m/s."""
     (folder / "lib.so").write_bytes(b"")
@@ -156,3 +181,21 @@ def test_bad_pitch_sources_are_named(tmp_path: Path) -> None:
                       tmp_path / "b.out")
     with pytest.raises(CaseError, match=r"b.out: the blade pitch is given over \[0, 0.01\] s, .* \[0, 0.05\] s"):
         pitch_schedule(SPEC, case, str(short))
+
+
+def test_reference_pitch_of_a_rosco_case() -> None:
+    """rosco_step (ROSCO, 10 m/s) with --option pitch=reference over 0.1 s: BldPitch1..3 are OpenFAST's at the
+    output times (1e-9 deg; the output times are the reference's), the DLL is not loaded; skipped without the
+    shared references."""
+    try:
+        spec, case = case_inputs("rosco_step")
+        ref = load_reference("rosco_step", spec, case.to_dict())
+    except CaseError as exc:
+        pytest.skip(f"shared reference rosco_step not available: {exc}")
+    case = case.with_sim(tmax=0.1)
+    res = run_backend("reduced", spec, case, extra={"pitch": "reference"})
+    for k in (1, 2, 3):
+        np.testing.assert_allclose(res[f"BldPitch{k}"], np.interp(res.time, ref.time, ref[f"BldPitch{k}"]),
+                                   rtol=0.0, atol=1e-9)
+    assert "OpenFAST reference of rosco_step" in res.metadata["pitch"]
+    assert np.ptp(ref["BldPitch1"]) > 5.0   # the reference does pitch (to feather after the 40 s wind step)
