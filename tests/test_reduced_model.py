@@ -243,6 +243,8 @@ def test_user_errors() -> None:
     spec = default_spec()
     case = get_case("rated_steady").with_sim(tmax=0.01)
     with pytest.raises(CaseError, match="unknown option"):
+        get_backend("reduced").simulate(spec, case, SimOptions(extra={"bogus": "1"}))
+    with pytest.raises(CaseError, match="1: pitch file .* does not exist"):
         get_backend("reduced").simulate(spec, case, SimOptions(extra={"pitch": "1"}))
     with pytest.raises(CaseError, match="tower_rotation"):
         get_backend("reduced").simulate(spec, case, SimOptions(extra={"tower_rotation": "maybe"}))
