@@ -27,6 +27,14 @@ torque demand has no DOF to act on. The pitch it would command is no turbine's p
 the reduced model with the full ones would mix that artefact with the loss of dynamics the model is used to
 study. Prescribing the reference's pitch (``pitch=reference``) gives the reduced model the blade pitch the
 full turbine actually had, which isolates the dynamics the model leaves out.
+
+Measured on rosco_step (ROSCO 2.10.6, wind 10 -> 16 m/s at 40 s): ROSCO replayed open loop
+(:func:`harness.physics.controller.replay.replay`) with OpenFAST's recorded signals but ``RotSpeed``/
+``GenSpeed`` held at the initial 11.2 rpm commands 0.000 deg at 20, 39, 45, 55 and 69 s and a frozen
+29.9 kN m (its wind estimate stays at 9.8-9.9 m/s), where OpenFAST's closed loop pitches to 10.07 deg at 55 s
+and 11.90 deg at 69 s. The reduced model over 60 s with that zero pitch: mean thrust ``RtAeroFxh`` over
+50..60 s 883 kN against OpenFAST's 383 kN, ``OoPDefl1`` 6.99 m against 2.18 m; with ``pitch=reference``
+430 kN and 2.53 m (the rest is the constant 11.2 rpm against OpenFAST's 11.8 rpm, and the lost DOFs).
 """
 
 from __future__ import annotations
