@@ -3,7 +3,7 @@
     python scripts/write_default_spec.py [../shared/nrel5mw/NREL5MW_Land.fst]
 
 The numbers carry over from the deck; the files are kanewt's own format (harness.spec.files).
-tests/test_spec_default.py checks that the result equals what the deck reader gives, field by field.
+tests/spec/test_spec_default.py checks that the result equals what the deck reader gives, field by field.
 """
 
 from __future__ import annotations

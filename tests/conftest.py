@@ -12,8 +12,9 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-SHARED = (REPO.parent / "shared").resolve()
+from harness.paths import SHARED_DIR
+
+SHARED = SHARED_DIR
 REFERENCE_CASES = ("rated_steady", "free_decay_parked", "free_decay_spinning", "rigid_rated_aero")
 
 

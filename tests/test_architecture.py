@@ -5,6 +5,10 @@
 * No import cycles between kanewt's modules (imports inside functions count as well).
 * Size: no module over 500 lines and no function over 80 lines, except compiled kernels, each of which
   says so in one docstring line starting ``Compiled kernel:`` with the reason.
+* The tests mirror the packages: every test module sits in ``tests/<package>/`` for a package of ``harness/``
+  (``tests/physics`` holds those of ``harness/physics/*``) or in ``tests/backends/<backend>/`` for a backend
+  package; only this file, about the whole tree, sits at the top; no two test modules share a basename
+  (pytest's default ``prepend`` import mode imports each by its basename).
 """
 
 from __future__ import annotations
@@ -151,3 +155,32 @@ def _long_functions(path: Path) -> list[str]:
 def test_function_size() -> None:
     long = [f for path in MODULES.values() for f in _long_functions(path)]
     assert not long, long
+
+
+TESTS = REPO / "tests"
+
+
+def _test_modules() -> list[Path]:
+    return sorted(p for p in TESTS.rglob("test_*.py") if "__pycache__" not in p.parts)
+
+
+def test_tests_mirror_the_packages() -> None:
+    """Each test module's folder is ``tests/<harness package>`` or ``tests/backends/<backend package>``."""
+    harness_pkgs = {p.parent.name for p in (REPO / "harness").glob("*/__init__.py")}
+    backend_pkgs = {p.parent.name for p in (REPO / "backends").glob("*/__init__.py")}
+    bad = []
+    for path in _test_modules():
+        folder = path.parent.relative_to(TESTS).parts
+        top_level = folder == () and path.name == "test_architecture.py"
+        mirrored = (len(folder) == 1 and folder[0] in harness_pkgs) or (
+            len(folder) == 2 and folder[0] == "backends" and folder[1] in backend_pkgs)
+        if not (top_level or mirrored):
+            bad.append(str(path.relative_to(REPO)))
+    assert not bad, f"test modules outside tests/<package>/ or tests/backends/<backend>/: {bad}"
+
+
+def test_test_module_basenames_are_unique() -> None:
+    seen: dict[str, list[str]] = {}
+    for path in _test_modules():
+        seen.setdefault(path.name, []).append(str(path.relative_to(REPO)))
+    assert not {k: v for k, v in seen.items() if len(v) > 1}

@@ -14,7 +14,8 @@ Channel definitions and signs follow ElastoDyn (ElastoDyn.f90 ``ED_CalcOutput``)
   each the load the part above the cut applies to the part below (kN, kN m). They are the reaction forces
   of the root and base clamps: Exudyn's ``ForceLocal`` of an ``ObjectJointGeneric`` is the force on marker 0
   in marker-0 axes, and its ``TorqueLocal`` is (T_x, -T_y, -T_z) of the torque on marker 0 (measured on
-  single-body tests with known loads, ``tests/test_exudyn_model.py``). As index-3 Lagrange multipliers they
+  single-body tests with known loads, ``tests/backends/exudyn/test_exudyn_model.py``). As index-3 Lagrange
+  multipliers they
   carry the generalized-alpha algorithmic lag of a few steps at t = 0.
 """
 

@@ -26,7 +26,8 @@ the quaternion rotation, whose exact angular velocity is ``omega_b = 2 (w h' - w
 ElastoDyn's by O(theta) when both tower planes are deflected; with one plane the frame turns about a fixed
 axis by ``2 asin(theta/2)``, so M differs at O(theta^2) and f at O(theta) (the centripetal term
 ``theta theta'^2 / 4`` of that angle's second derivative). Both agree exactly at zero tower deflection,
-for any rates (tests/test_symbolic_kane_native.py). In a free decay the largest effect is on the tiny
+for any rates (tests/backends/lagrange_symbolic/test_symbolic_kane_native.py). In a free decay the largest
+effect is on the tiny
 yaw response driven by the tower-top rate about the yaw axis, ``w (theta_SS theta_FA' - theta_FA
 theta_SS')`` in ElastoDyn and half of it in the exact rate (NacYaw NRMSE 0.14 % against kane_native in
 the tower + yaw + drivetrain decay; everything else below 0.1 %). Everything else (nacelle inertia about the yaw axis

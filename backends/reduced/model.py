@@ -177,7 +177,8 @@ def linear_model(spec: TurbineSpec, case: Case, rotor_rpm: float, servo: bool) -
     """The reduced model about zero deflections and rates at ``t = 0`` (azimuth ``psi0``), rotor at
     ``rotor_rpm``: ``M du/dt = -K q - C u`` with ``K = diag(k_fa, k_ss, k_b, k_b, k_b)`` and ``C`` likewise
     (about zero deflection the derived forcing has no other linear term: gravity does no work on these DOFs
-    and the prescribed rotation adds no stiffness or gyroscopic coupling; tests/test_reduced_model.py
+    and the prescribed rotation adds no stiffness or gyroscopic coupling;
+    tests/backends/reduced/test_reduced_model.py
     checks it against central differences). ``servo`` changes nothing: the rotor speed is prescribed, so
     the generator torque has no DOF to act on."""
     del servo

@@ -28,7 +28,7 @@ classes (64 by default: ranges quantised) and counts the residue as full cycles 
 not as ASTM's half cycles; ``py-fatigue`` pins ``numba < 0.66`` (kanewt uses 0.68) and pulls pandas, plotly
 and pydantic; pyFAST/welib and wetb bring whole toolboxes and bin the ranges. ``rainflow`` counts the exact
 sampled ranges as the standard does and costs about 1.5 ms per 10,001-sample channel here. The tests check
-it against an independent four-point counter with half-cycle residue (tests/test_fatigue.py).
+it against an independent four-point counter with half-cycle residue (tests/verify/test_fatigue.py).
 """
 
 from __future__ import annotations

@@ -16,6 +16,7 @@ import pytest
 from harness.cli import main
 from harness.deck.reader import read_deck
 from harness.errors import DeckError, KanewtError
+from harness.paths import SHARED_DIR
 from harness.physics.aero.from_spec import rotor_aero_from_spec
 from harness.physics.structure import turbine_parameters
 from harness.run.inputs import load_spec
@@ -24,7 +25,7 @@ from harness.spec.files import read_spec, write_spec
 from harness.spec.model import compare_specs, iter_fields
 from harness.spec.validate import validation_problems
 
-SHARED = Path(__file__).resolve().parents[2].parent / "shared"
+SHARED = SHARED_DIR
 ROSCO_CASES = ("rosco_16ms", "rosco_step", "turb_16ms_rosco")
 
 

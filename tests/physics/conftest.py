@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-CAMPBELL = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "openfast" / "campbell_6rpm"
+from harness.paths import SHARED_DIR
+
+CAMPBELL = SHARED_DIR / "reference" / "openfast" / "campbell_6rpm"
 
 
 @pytest.fixture(scope="module")

@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 from harness.errors import CaseError
+from harness.paths import REPO_ROOT, SHARED_DIR
 from harness.results import read_out
 from harness.results.reference import load_reference, reference_case_config, reference_cases, reference_dir
 from harness.verify.channels import PAPER_CHANNELS
 
-REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared" / "reference" / "openfast"
+REPO = REPO_ROOT
+SHARED = SHARED_DIR / "reference" / "openfast"
 CASES = ["free_decay_parked", "free_decay_spinning", "rated_steady", "rigid_rated_aero"]
 
 
@@ -83,7 +84,7 @@ def test_loads_without_shared(tmp_path: Path) -> None:
     """Load every case in a fresh interpreter that refuses to open anything under ../shared."""
     code = textwrap.dedent(f"""
         import sys
-        SHARED = {str(REPO.parent / "shared")!r}
+        SHARED = {str(SHARED_DIR)!r}
         def guard(event, args):
             if event == "open" and isinstance(args[0], str) and args[0].startswith(SHARED):
                 raise RuntimeError("opened " + args[0])

@@ -16,12 +16,13 @@ import pytest
 import backends.openfast.executable as exe_mod
 import harness.deck.writer as writer_mod
 import harness.run.store as store_mod
+from harness.paths import REPO_ROOT
 from harness.run.nightly import MatrixError, load_matrix
 from harness.run.store import make_task
 from harness.spec import default_spec, spec_hash
 from harness.spec.cases import case_from_dict, get_case
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = REPO_ROOT
 PROJECT_BUILD = Path("/work/openfast/install/bin/openfast")
 CASE = get_case("rated_steady").with_sim(tmax=2.0)
 

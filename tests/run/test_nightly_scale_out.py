@@ -17,9 +17,10 @@ from pathlib import Path
 
 import pytest
 
+from harness.paths import REPO_ROOT
 from harness.run.store import ResultStore
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = REPO_ROOT
 BIN = Path(sys.executable).parent
 TMAXES = (2.0, 2.5, 3.0, 3.5)  # records long enough for the spectral gates of free_decay_parked
 _ADDRESS = re.compile(r"Scheduler at:\s*(tcp://127\.0\.0\.1:\d+)")

@@ -2,7 +2,7 @@
 ``../shared/reference/openfast/windpact_9ms/deck/`` and from kanewt's own format in ``reference/windpact/``.
 
 NRMSE over a window = RMS(kanewt - OpenFAST over the window) / (max - min of OpenFAST over its whole record).
-The accuracy targets over the full records (60 s) are the gates of ``tests/test_gates.py`` (windpact_* cases of
+The accuracy targets over the full records (60 s) are the gates of ``tests/verify/test_gates.py`` (windpact_* cases of
 ``reference/tolerances.toml``, 20 s / 10 s in the default run, 60 s nightly); here: the package data equals the
 deck, every backend runs the turbine, a short run reproduces OpenFAST, and the report, the reference library
 and the nightly take the deck as a case.

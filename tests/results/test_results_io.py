@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from harness.errors import ChannelError, KanewtError, OutFileError
+from harness.paths import SHARED_DIR
 from harness.results import Result, load_result, read_out, read_outb, write_out, write_outb
 from harness.results.outb import channel_scaling, quantisation_bound
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "openfast"
+SHARED = SHARED_DIR / "reference" / "openfast"
 SHARED_OUTS = sorted(SHARED.glob("*/*.out")) if SHARED.is_dir() else []
 
 

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from test_report import check_page
 
+from harness.paths import SHARED_DIR
 from harness.report import Entry, build_case_report
 from harness.report.unsteady import (
     CONTROLLER_CHANNELS,
@@ -24,7 +25,7 @@ from harness.results import Result
 from harness.verify.fatigue import DEL_CHANNELS
 from harness.verify.tolerances import load_tolerances
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "openfast"
+SHARED = SHARED_DIR / "reference" / "openfast"
 #: Perturbation of the "exudyn" copy: fluctuations about the mean scaled by these factors.
 SCALE = {"TwrBsMyt": 1.08, "RootMyc1": 0.95, "BldPitch1": 1.1, "GenPwr": 1.02}
 

@@ -11,7 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+from harness.paths import SHARED_DIR
+
+SHARED = SHARED_DIR
 NREL5MW = SHARED / "nrel5mw"
 RIGID_OUT = SHARED / "reference" / "openfast" / "rigid_rated_aero" / "rigid_rated_aero.out"
 AIRFOILS = (

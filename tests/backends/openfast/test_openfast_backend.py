@@ -17,13 +17,14 @@ import pytest
 from backends.openfast import executable as exe_mod
 from backends.openfast.run import fatal_message
 from harness.errors import KanewtError, SimulationError
+from harness.paths import REPO_ROOT, SHARED_DIR
 from harness.results import Result, read_out
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import Case, get_case
 
-REPO = Path(__file__).resolve().parents[2]
-REFERENCES = REPO.parent / "shared" / "reference" / "openfast"
+REPO = REPO_ROOT
+REFERENCES = SHARED_DIR / "reference" / "openfast"
 #: Where the project's OpenFAST build is installed on the development machines (see /work/openfast/README.md).
 PROJECT_BUILD = Path("/work/openfast/install/bin/openfast")
 NRMSE_TOL = 1e-4

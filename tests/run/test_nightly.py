@@ -17,8 +17,6 @@ import pytest
 from harness.run.nightly import MatrixError, load_matrix, plan
 from harness.run.store import ResultStore
 
-REPO = Path(__file__).resolve().parents[1]
-
 PLUGIN = '''
 import numpy as np
 from harness.run.registry import Backend

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from harness.paths import SHARED_DIR
 from harness.results import Result
 from harness.verify.compare import compare
 from harness.verify.fatigue import (
@@ -194,7 +194,7 @@ def test_comparison_holds_the_del_table_and_gates_del_rel_error() -> None:
 
 
 # ------------------------------------------------------------------ on the OpenFAST references
-SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "openfast"
+SHARED = SHARED_DIR / "reference" / "openfast"
 
 
 @pytest.mark.parametrize("case", ["turb_8ms_vs", "turb_16ms_rosco"])

@@ -22,6 +22,7 @@ from backends.kane_native.model import KaneModel
 from backends.kane_native.simulate import simulate
 from harness.cli import main
 from harness.errors import CaseError
+from harness.paths import REPO_ROOT
 from harness.physics.controller.simple_vs import SimpleVSController
 from harness.physics.inflow import write_turbsim
 from harness.physics.structure import turbine_parameters
@@ -29,7 +30,7 @@ from harness.spec import default_spec
 from harness.spec.cases import get_case, read_case
 from harness.spec.dofs import NDOF
 
-ECHO_SOURCE = Path(__file__).resolve().parents[1] / "physics" / "echo_controller.c"
+ECHO_SOURCE = REPO_ROOT / "tests" / "physics" / "echo_controller.c"
 F32 = np.float32
 RPM = np.pi / 30.0
 
