@@ -1,4 +1,5 @@
-"""Shared fixtures: the read-only ``shared/`` folder beside the repository and writable copies of its decks.
+"""Shared fixtures: the read-only ``shared/`` folder beside the repository and writable copies of its decks,
+and :func:`simulated`, the session's one simulation of each (backend, case, record length).
 
 ``shared/`` (the public NREL 5MW OpenFAST deck and the OpenFAST reference runs) sits at ``../shared`` from
 the repository root on developer machines and in CI. Tests that need it skip when it is absent.
@@ -6,6 +7,7 @@ the repository root on developer machines and in CI. Tests that need it skip whe
 
 from __future__ import annotations
 
+import functools
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -13,6 +15,9 @@ from pathlib import Path
 import pytest
 
 from harness.paths import SHARED_DIR
+from harness.results import Result
+from harness.run.inputs import case_inputs
+from harness.run.runner import run_backend
 
 SHARED = SHARED_DIR
 REFERENCE_CASES = ("rated_steady", "free_decay_parked", "free_decay_spinning", "rigid_rated_aero")
@@ -75,3 +80,25 @@ def reference_deck(tmp_path: Path, shared_dir: Path) -> Callable[[str], Path]:
         return dst / "case.fst"
 
     return make
+
+
+@functools.cache
+def _simulation(backend: str, case_name: str, tmax: float) -> Result:
+    """``backend`` on the case ``case_name`` (its turbine and case as the gates build them,
+    :func:`harness.run.inputs.case_inputs`) over the first ``tmax`` s; its arrays are read-only (shared)."""
+    spec, case = case_inputs(case_name)
+    result = run_backend(backend, spec, case.with_sim(tmax=tmax))
+    for array in (result.time, *result.channels.values()):
+        array.flags.writeable = False
+    return result
+
+
+@pytest.fixture(scope="session")
+def simulated() -> Callable[[str, str, float], Result]:
+    """``simulated(backend, case_name, tmax)``: the result of that run, simulated once per session.
+
+    The default-run gates (``tests/verify/test_gates.py``, each case over its ``ci_tmax``) and the backend tests
+    that check the same record (e.g. kane_native and exudyn on 20 s of ``rated_steady`` and of the free decays)
+    share one simulation instead of repeating it. The result is shared: its arrays are read-only.
+    """
+    return _simulation

@@ -13,8 +13,10 @@ documented at the top of the file itself; in short, a case lists *checks*::
     window = [20.0, 100.0]              # "full", [t0, t1] (s) or { last = T }
 
 Shared lists of checks live in ``[[checkset.NAME.check]]`` and are pulled into a case with
-``checksets = ["NAME"]``. ``[drift]`` holds the golden-metric drift tolerances, ``[openfast]`` the stored
-OpenFAST wall times, ``[paper]`` the report channels (the paper's Figs 6-11).
+``checksets = ["NAME"]``. A case's ``ci_tmax`` is the record of its default-run gates; ``nightly_only`` lists
+the backends (or ``"*"``) whose default-run gates on it run only under the ``nightly`` marker. ``[drift]``
+holds the golden-metric drift tolerances, ``[openfast]`` the stored OpenFAST wall times, ``[paper]`` the report
+channels (the paper's Figs 6-11).
 
 A case is by default the built-in case of its name on the embedded turbine; a case of another turbine names
 it (``spec``: a kanewt turbine folder or ``turbine.toml``; or ``deck``: an OpenFAST ``.fst``) and its case
@@ -65,7 +67,8 @@ HIGHER_IS_BETTER = ("correlation",)
 #: DEL table (as does a case whose ``[wind] type`` is ``"turbsim"``); ``operating`` is the default.
 _CASE_KINDS = ("free_decay", "operating", "turbulent")
 _CHECK_KEYS = ("backends", "channels", "exclude", "min_ref_range", "metric", "tol", "min", "window", "note")
-_CASE_KEYS = ("kind", "ci_tmax", "spectrum_window", "checksets", "check", "spec", "deck", "case_file")
+_CASE_KEYS = ("kind", "ci_tmax", "nightly_only", "spectrum_window", "checksets", "check", "spec", "deck",
+              "case_file")
 
 
 class TolerancesError(KanewtError):
@@ -168,6 +171,9 @@ class CaseTolerances:
     spec_path: str | None = None     # the turbine (kanewt folder/toml), absolute; None: the embedded one
     deck_path: str | None = None     # or an OpenFAST deck, absolute
     case_path: str | None = None     # the case file, absolute; None: the built-in case (or the deck's own)
+    #: backends (or ``"*"``) whose default-run gates (the ``ci_tmax`` record) on this case are left to the
+    #: nightly run (``pytest -m nightly``): an expensive backend on a long case keeps the default run cheap
+    nightly_only: tuple[str, ...] = ()
 
     @property
     def declares_inputs(self) -> bool:
@@ -176,6 +182,10 @@ class CaseTolerances:
 
     def checks_for(self, backend: str) -> list[Check]:
         return [c for c in self.checks if c.applies_to(backend)]
+
+    def ci_gate_is_nightly(self, backend: str) -> bool:
+        """Whether ``backend``'s default-run (``ci_tmax``) gates on this case run only under ``nightly``."""
+        return "*" in self.nightly_only or backend in self.nightly_only
 
     def backends(self) -> list[str]:
         """Backend names explicitly named by this case's checks (``*`` excluded)."""
@@ -341,6 +351,8 @@ def parse_tolerances(doc: Mapping[str, Any], path: str = "<tolerances>") -> Tole
             raise _fail(path, where, f"'kind' must be one of {', '.join(_CASE_KINDS)}, found {kind!r}")
         ci = body.get("ci_tmax")
         ci_tmax = None if ci is None else _number(path, where, "ci_tmax", ci)
+        nightly_only = () if "nightly_only" not in body else _str_list(path, where, "nightly_only",
+                                                                         body["nightly_only"])
         checks: list[Check] = []
         for s in body.get("checksets", []):
             if s not in sets:
@@ -353,7 +365,7 @@ def parse_tolerances(doc: Mapping[str, Any], path: str = "<tolerances>") -> Tole
             raise _fail(path, where, "give the turbine as 'spec' or as 'deck', not both")
         cases[name] = CaseTolerances(name=name, kind=kind, ci_tmax=ci_tmax, spectrum_window=spectrum,
                                      checks=tuple(checks), spec_path=files["spec"], deck_path=files["deck"],
-                                     case_path=files["case_file"])
+                                     case_path=files["case_file"], nightly_only=nightly_only)
     return Tolerances(path=path, paper_channels=paper, cases=cases,
                       drift=_float_table(path, "drift", doc.get("drift")),
                       openfast_walltime_s=_float_table(path, "openfast.walltime_s",

@@ -221,6 +221,23 @@ window = "full"
     assert f"case.{CASE}.check[2]" in str(err.value)
 
 
+def test_nightly_only_leaves_a_backends_default_run_gate_to_the_nightly_run() -> None:
+    """``nightly_only`` names the backends (or ``"*"``) whose ``ci_tmax`` gates on the case run only under
+    ``nightly``; absent, every backend's runs by default; a malformed value names the case."""
+    import tomllib
+
+    plain = parse_tolerances(tomllib.loads(tolerance_doc()), "t.toml").case(CASE)
+    assert plain.nightly_only == () and not plain.ci_gate_is_nightly("exudyn")
+    doc = tolerance_doc().replace("ci_tmax = 20.0\n", 'ci_tmax = 20.0\nnightly_only = ["exudyn"]\n')
+    ct = parse_tolerances(tomllib.loads(doc), "t.toml").case(CASE)
+    assert ct.ci_gate_is_nightly("exudyn") and not ct.ci_gate_is_nightly("kane_native")
+    star = tolerance_doc().replace("ci_tmax = 20.0\n", 'ci_tmax = 20.0\nnightly_only = ["*"]\n')
+    assert parse_tolerances(tomllib.loads(star), "t.toml").case(CASE).ci_gate_is_nightly("kane_native")
+    bad = tolerance_doc().replace("ci_tmax = 20.0\n", "ci_tmax = 20.0\nnightly_only = 3\n")
+    with pytest.raises(TolerancesError, match=f"case.{CASE}.*nightly_only"):
+        parse_tolerances(tomllib.loads(bad), "t.toml")
+
+
 def test_shipped_tolerances_hold_the_issue_numbers() -> None:
     """The issues' accuracy targets are ceilings: no shipped bound is looser than the number an issue set."""
     tol = load_tolerances()

@@ -5,7 +5,8 @@ reference library (:func:`harness.results.library.load_reference`: ``$KANEWT_REF
 and case file the tolerance file declares for the case (the WindPACT 1.5 MW cases,
 :func:`harness.run.inputs.case_inputs`); a case whose reference is not there (``../shared`` absent) is skipped.
 
-The default run simulates each pair over the case's ``ci_tmax`` (20 s for the free decays, rated_steady and the
+The default run simulates each pair over the case's ``ci_tmax`` (a backend the case's ``nightly_only`` names
+runs that record only under ``nightly``) (20 s for the free decays, rated_steady and the
 ROSCO/turbulence cases, the whole 10 s of rigid_rated_aero); checks whose window does not fit that record
 (20..100 s) are evaluated by the ``nightly`` variants, which simulate the full case. A case of the tolerance
 file is a built-in case or, by name, a reference of the library with its ``case.json``
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import importlib
+from collections.abc import Callable
 
 import pytest
 
@@ -32,7 +34,6 @@ from harness.results import Result
 from harness.results.library import load_reference
 from harness.run.inputs import case_inputs
 from harness.run.registry import BACKEND_PACKAGES, available_backends
-from harness.run.runner import run_backend
 from harness.run.store import classify_exception
 from harness.spec.case_parts import ROSCO
 from harness.spec.cases import Case, builtin_case_names
@@ -41,9 +42,14 @@ from harness.verify.compare import Comparison, compare
 from harness.verify.golden import drift_outcomes
 from harness.verify.tolerances import load_tolerances
 
+Simulated = Callable[[str, str, float], Result]
+
 TOL = load_tolerances()
 PAIRS = [(b, c) for b in sorted(available_backends()) for c in sorted(TOL.cases)]
 IDS = [f"{b}-{c}" for b, c in PAIRS]
+#: The default-run pairs; those the tolerance file leaves to the nightly run (``nightly_only``) carry its marker.
+CI_PAIRS = [pytest.param(b, c, id=f"{b}-{c}", marks=[pytest.mark.nightly] if TOL.case(c).ci_gate_is_nightly(b) else [])
+            for b, c in PAIRS]
 
 
 @functools.cache
@@ -66,14 +72,14 @@ def _inputs(case_name: str) -> tuple[TurbineSpec, Case] | str:
 
 
 @functools.cache
-def _run(backend: str, case_name: str, tmax: float) -> Result | str:
-    """The result of ``backend`` on ``case_name`` over ``tmax`` s, or why it cannot run (cached per session)."""
+def _run(backend: str, case_name: str, tmax: float, simulated: Simulated) -> Result | str:
+    """The result of ``backend`` on ``case_name`` over ``tmax`` s, or why it cannot run (one simulation per
+    session, shared with the backend tests through the ``simulated`` fixture of ``tests/conftest.py``)."""
     found = _inputs(case_name)
     if isinstance(found, str):
         return found
-    spec, case = found
     try:
-        return run_backend(backend, spec, case.with_sim(tmax=tmax))
+        return simulated(backend, case_name, tmax)
     except Exception as exc:  # noqa: BLE001 - only NotImplementedError becomes a skip
         status, message = classify_exception(exc)
         if status == "unsupported":
@@ -95,7 +101,7 @@ def test_every_backend_package_loads(package: str) -> None:
 
 
 @functools.cache
-def _compare(backend: str, case_name: str, variant: str) -> tuple[Comparison, Result]:
+def _compare(backend: str, case_name: str, variant: str, simulated: Simulated) -> tuple[Comparison, Result]:
     ct = TOL.case(case_name)
     if not ct.checks_for(backend):
         pytest.skip(f"no tolerances declared for {backend} on {case_name} in {TOL.path}")
@@ -108,15 +114,15 @@ def _compare(backend: str, case_name: str, variant: str) -> tuple[Comparison, Re
     except CaseError as exc:
         pytest.skip(str(exc))
     tmax = ct.ci_tmax if variant == "ci" and ct.ci_tmax else case.sim.tmax
-    result = _run(backend, case_name, tmax)
+    result = _run(backend, case_name, tmax, simulated)
     if isinstance(result, str):
         pytest.skip(result)
     comp = compare(result, ref, case=case_name, backend=backend, tolerances=TOL, info_channels=[])
     return comp, result
 
 
-def _gate(backend: str, case_name: str, variant: str) -> None:
-    comp, _ = _compare(backend, case_name, variant)
+def _gate(backend: str, case_name: str, variant: str, simulated: Simulated) -> None:
+    comp, _ = _compare(backend, case_name, variant, simulated)
     evaluated = [o for o in comp.checks if o.status != "skip"]
     assert evaluated, f"no check of {backend} on {case_name} fits a {comp.record[1]:g} s record"
     failed = comp.failures
@@ -124,8 +130,8 @@ def _gate(backend: str, case_name: str, variant: str) -> None:
         o.describe() for o in failed)
 
 
-def _drift(backend: str, case_name: str, variant: str) -> None:
-    comp, result = _compare(backend, case_name, variant)
+def _drift(backend: str, case_name: str, variant: str, simulated: Simulated) -> None:
+    comp, result = _compare(backend, case_name, variant, simulated)
     outcomes = drift_outcomes(comp, result, TOL)
     if isinstance(outcomes, str):
         pytest.skip(outcomes)
@@ -135,30 +141,30 @@ def _drift(backend: str, case_name: str, variant: str) -> None:
 
 
 @pytest.mark.gate
-@pytest.mark.parametrize(("backend", "case_name"), PAIRS, ids=IDS)
-def test_gate_ci(backend: str, case_name: str) -> None:
+@pytest.mark.parametrize(("backend", "case_name"), CI_PAIRS)
+def test_gate_ci(backend: str, case_name: str, simulated: Simulated) -> None:
     """Tolerances over the default-run record (``ci_tmax``)."""
-    _gate(backend, case_name, "ci")
+    _gate(backend, case_name, "ci", simulated)
 
 
 @pytest.mark.gate
-@pytest.mark.parametrize(("backend", "case_name"), PAIRS, ids=IDS)
-def test_drift_ci(backend: str, case_name: str) -> None:
+@pytest.mark.parametrize(("backend", "case_name"), CI_PAIRS)
+def test_drift_ci(backend: str, case_name: str, simulated: Simulated) -> None:
     """Golden metrics of the default-run record."""
-    _drift(backend, case_name, "ci")
+    _drift(backend, case_name, "ci", simulated)
 
 
 @pytest.mark.gate
 @pytest.mark.nightly
 @pytest.mark.parametrize(("backend", "case_name"), PAIRS, ids=IDS)
-def test_gate_full(backend: str, case_name: str) -> None:
+def test_gate_full(backend: str, case_name: str, simulated: Simulated) -> None:
     """Tolerances over the full-length case (all windows, 20..100 s included)."""
-    _gate(backend, case_name, "full")
+    _gate(backend, case_name, "full", simulated)
 
 
 @pytest.mark.gate
 @pytest.mark.nightly
 @pytest.mark.parametrize(("backend", "case_name"), PAIRS, ids=IDS)
-def test_drift_full(backend: str, case_name: str) -> None:
+def test_drift_full(backend: str, case_name: str, simulated: Simulated) -> None:
     """Golden metrics of the full-length case."""
-    _drift(backend, case_name, "full")
+    _drift(backend, case_name, "full", simulated)

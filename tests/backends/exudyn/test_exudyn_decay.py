@@ -11,9 +11,7 @@ import numpy as np
 import pytest
 
 from harness.results.reference import load_reference
-from harness.run.registry import SimOptions, available_backends, get_backend
-from harness.spec import default_spec
-from harness.spec.cases import get_case
+from harness.run.registry import available_backends
 from harness.verify.channels import PAPER_CHANNELS
 from harness.verify.metrics import nrmse
 from harness.verify.spectra import dominant_frequency
@@ -24,11 +22,6 @@ CASES = ("free_decay_parked", "free_decay_spinning")
 CI_SECONDS = 20.0
 NRMSE_TOL = 0.03
 FREQ_TOL = 0.01
-
-
-def _run(backend: str, case_name: str, tmax: float):
-    case = get_case(case_name).with_sim(tmax=tmax)
-    return get_backend(backend).simulate(default_spec(), case, SimOptions())
 
 
 def _compare(res, ref, ref_range_source) -> list[str]:
@@ -48,8 +41,9 @@ def _compare(res, ref, ref_range_source) -> list[str]:
 
 
 @pytest.fixture(scope="module", params=CASES)
-def decay(request):
-    return request.param, _run("exudyn", request.param, CI_SECONDS)
+def decay(request, simulated):
+    """The first 20 s (the gates' record, simulated once per session)."""
+    return request.param, simulated("exudyn", request.param, CI_SECONDS)
 
 
 def test_free_decay_matches_openfast(decay) -> None:
@@ -59,11 +53,11 @@ def test_free_decay_matches_openfast(decay) -> None:
     assert not failures, f"{case_name}: " + "; ".join(failures)
 
 
-def test_free_decay_matches_kane_native(decay) -> None:
+def test_free_decay_matches_kane_native(decay, simulated) -> None:
     if "kane_native" not in available_backends():
         pytest.skip("backend kane_native is not registered")
     case_name, res = decay
-    kane = _run("kane_native", case_name, CI_SECONDS)
+    kane = simulated("kane_native", case_name, CI_SECONDS)
     failures = _compare(res, kane, kane)
     assert not failures, f"{case_name} vs kane_native: " + "; ".join(failures)
 
@@ -80,11 +74,11 @@ def test_spinning_decay_conserves_what_it_should(decay) -> None:
 
 @pytest.mark.nightly
 @pytest.mark.parametrize("case_name", CASES)
-def test_free_decay_full_record(case_name: str) -> None:
-    res = _run("exudyn", case_name, 60.0)
+def test_free_decay_full_record(case_name: str, simulated) -> None:
+    res = simulated("exudyn", case_name, 60.0)
     ref = load_reference(case_name)
     failures = _compare(res, ref, ref)
     if "kane_native" in available_backends():
-        kane = _run("kane_native", case_name, 60.0)
+        kane = simulated("kane_native", case_name, 60.0)
         failures += [f"vs kane_native: {f}" for f in _compare(res, kane, kane)]
     assert not failures, f"{case_name}: " + "; ".join(failures)

@@ -46,11 +46,11 @@ def test_rigid_rotor_coefficients_and_loads() -> None:
     assert res["GenTq"] == pytest.approx(ref["GenTq"][: res.time.size], rel=1e-6)
 
 
-def test_rated_first_20_s() -> None:
+def test_rated_first_20_s(simulated) -> None:
     """The start-up transient (aerodynamic loads switched on at t = 0 on the undeflected turbine): NRMSE 3 %,
     NacYaw 5 % (OpenFAST applies ServoDyn's yaw spring explicitly, from extrapolated inputs, in its loose
     coupling; here it is an implicit spring-damper, which matters in the transient, not at steady state)."""
-    res, ref = _run("rated_steady", 20.0)
+    res, ref = simulated("exudyn", "rated_steady", 20.0), load_reference("rated_steady")  # the gates' record
     bad = []
     for ch in PAPER_CHANNELS:
         a, b = _window(res, ref, ch, 0.0, 20.0)
@@ -61,8 +61,8 @@ def test_rated_first_20_s() -> None:
 
 
 @pytest.mark.nightly
-def test_rated_steady_full_record() -> None:
-    res, ref = _run("rated_steady", 100.0)
+def test_rated_steady_full_record(simulated) -> None:
+    res, ref = simulated("exudyn", "rated_steady", 100.0), load_reference("rated_steady")
     bad = []
     for ch in PAPER_CHANNELS:
         a, b = _window(res, ref, ch, 20.0, 100.0)

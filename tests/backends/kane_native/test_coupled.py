@@ -11,9 +11,7 @@ import pytest
 
 from harness.physics.controller.simple_vs import SimpleVSController
 from harness.results.reference import load_reference
-from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
-from harness.spec.cases import get_case
 from harness.verify.channels import PAPER_CHANNELS
 from harness.verify.decay import envelope_at
 from harness.verify.metrics import nrmse
@@ -21,11 +19,6 @@ from harness.verify.spectra import dominant_frequency
 
 Q_RATED = ("Q_TFA1", "Q_TFA2", "Q_TSS1", "Q_TSS2", "Q_Yaw", "Q_DrTr", "Q_B1F1", "Q_B1E1", "Q_B1F2", "Q_B2F1",
            "Q_B2E1", "Q_B2F2", "Q_B3F1", "Q_B3E1", "Q_B3F2")
-
-
-def _run(case_name: str, tmax: float):
-    case = get_case(case_name).with_sim(tmax=tmax)
-    return get_backend("kane_native").simulate(default_spec(), case, SimOptions()), load_reference(case_name)
 
 
 def _window(res, ref, ch, t0, t1):
@@ -48,8 +41,9 @@ def test_controller_regions() -> None:
 
 
 @pytest.fixture(scope="module")
-def rigid():
-    return _run("rigid_rated_aero", 3.0)
+def rigid(simulated):
+    """The 10 s record of the gates (checked here over 2..3 s)."""
+    return simulated("kane_native", "rigid_rated_aero", 10.0), load_reference("rigid_rated_aero")
 
 
 def test_rigid_rotor_aero_through_kane_native(rigid) -> None:
@@ -69,8 +63,9 @@ def test_rigid_rotor_aero_through_kane_native(rigid) -> None:
 
 
 @pytest.fixture(scope="module")
-def rated_short():
-    return _run("rated_steady", 20.0)
+def rated_short(simulated):
+    """The 20 s record of the gates (``ci_tmax``), simulated once per session."""
+    return simulated("kane_native", "rated_steady", 20.0), load_reference("rated_steady")
 
 
 def test_rated_short_record_matches_openfast(rated_short) -> None:
@@ -95,8 +90,8 @@ def test_rated_short_record_matches_openfast(rated_short) -> None:
 
 
 @pytest.mark.nightly
-def test_rated_full_record_matches_openfast() -> None:
-    res, ref = _run("rated_steady", 100.0)
+def test_rated_full_record_matches_openfast(simulated) -> None:
+    res, ref = simulated("kane_native", "rated_steady", 100.0), load_reference("rated_steady")
     bad = []
     for ch in PAPER_CHANNELS:
         tol_all, tol_late = (0.05, 0.03) if ch == "NacYaw" else (0.02, 0.01)

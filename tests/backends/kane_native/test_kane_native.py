@@ -17,7 +17,6 @@ from backends.kane_native.simulate import build, simulate, simulate_adaptive
 from harness.errors import SimulationError
 from harness.physics.structure import turbine_parameters
 from harness.results.reference import load_reference
-from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
 from harness.spec.cases import get_case
 from harness.spec.dofs import DOF_NAMES, NDOF
@@ -32,16 +31,10 @@ def _q_channels(ref) -> list[str]:
     return [f"Q_{d}" for d in DOF_NAMES if d != "GeAz" and f"Q_{d}" in ref.names and np.ptp(ref[f"Q_{d}"]) >= 0.005]
 
 
-def _decay(case_name: str, tmax: float):
-    case = get_case(case_name).with_sim(tmax=tmax)
-    res = get_backend("kane_native").simulate(default_spec(), case, SimOptions())
-    return res, load_reference(case_name)
-
-
 @pytest.fixture(scope="module", params=["free_decay_parked", "free_decay_spinning"])
-def decay(request):
-    res, ref = _decay(request.param, CI_SECONDS)
-    return request.param, res, ref
+def decay(request, simulated):
+    """The first 20 s (the gates' record, simulated once per session)."""
+    return request.param, simulated("kane_native", request.param, CI_SECONDS), load_reference(request.param)
 
 
 def _check_decay(res, ref, tmax: float) -> None:
@@ -68,8 +61,8 @@ def test_free_decay_matches_openfast(decay) -> None:
 
 @pytest.mark.nightly
 @pytest.mark.parametrize("case_name", ["free_decay_parked", "free_decay_spinning"])
-def test_free_decay_matches_openfast_full(case_name: str) -> None:
-    res, ref = _decay(case_name, 60.0)
+def test_free_decay_matches_openfast_full(case_name: str, simulated) -> None:
+    res, ref = simulated("kane_native", case_name, 60.0), load_reference(case_name)
     _check_decay(res, ref, 60.0)
 
 
