@@ -4,8 +4,9 @@ Stored numbers live in ``reference/reduced/`` (:mod:`harness.studies.loss_of_dyn
 
 * ``short_run.json``: a 20 s reduced run, recomputed here to 1e-6;
 * ``short_study.json``: the short study (full, reduced and kicked reduced model over 50 s of
-  ``rated_steady``, about 45 s of CPU), re-run here and compared number by number to 1e-6; its findings
-  are checked on the fresh numbers;
+  ``rated_steady``, about 45 s of CPU, several minutes on a loaded 2-core machine), re-run under ``nightly``
+  and compared number by number to 1e-6; its findings are checked on the fresh numbers. The default run
+  checks the reduced model's part of the findings (the side-to-side motion is not excited) on the 20 s run;
 * ``study.json``: every number of ``reports/loss_of_dynamics.json``; the whole study (13 runs of 100 s,
   about 10 min) is repeated under ``nightly`` and its findings are checked on the fresh numbers.
 
@@ -75,12 +76,17 @@ def _assert_findings(numbers: dict, tower_rotation: bool) -> None:
 @pytest.mark.gate
 def test_short_reduced_run_matches_stored_numbers() -> None:
     """20 s of rated_steady with the reduced model: samples and means of the modal coordinates and the
-    aerodynamics equal the stored values to 1e-6 (relative)."""
-    diff = golden.compare(golden.short_run_numbers(), golden.load("short_run.json"), rtol=1e-6, atol=1e-9)
+    aerodynamics equal the stored values to 1e-6 (relative); the study's finding on the reduced model holds
+    on it: without the tower-top rotation its side-to-side motion is not excited (max |TTDspSS| < 1e-9 m, as
+    the short and full studies assert of its mean)."""
+    numbers = golden.short_run_numbers()
+    diff = golden.compare(numbers, golden.load("short_run.json"), rtol=1e-6, atol=1e-9)
     assert not diff, "\n".join(diff)
+    assert numbers["TTDspSS:maxabs"] < 1e-9
 
 
 @pytest.mark.gate
+@pytest.mark.nightly
 def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
     """The short study run now gives every number of short_study.json (1e-6 relative)."""
     diff = golden.compare(short_numbers, golden.load("short_study.json"), rtol=1e-6, atol=1e-9)
@@ -88,6 +94,7 @@ def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
 
 
 @pytest.mark.gate
+@pytest.mark.nightly
 def test_short_study_states_the_findings(short_numbers: dict) -> None:
     """The findings of the paper's section 4 hold on the short study run now (no tower-rotation run)."""
     _assert_findings(short_numbers, tower_rotation=False)

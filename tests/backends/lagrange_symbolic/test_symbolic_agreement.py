@@ -48,14 +48,20 @@ def _worst(fa, fb, set_name: str) -> tuple[float, float]:
     return worst_m, worst_f
 
 
+# full16 (all 16 DOFs, the costliest derivation: ~35 s of CPU) runs under nightly, beside
+# test_every_method_that_derives_a_set_agrees; the default run holds the same identity on the seven smaller sets.
 @pytest.mark.parametrize("set_name", ["tfa1", "tower1", "reduced", "tower", "tower_yaw", "tower_yaw_drivetrain",
-                                      "flap1", "full16"])
+                                      "flap1", pytest.param("full16", marks=pytest.mark.nightly)])
 def test_symengine_lagrange_equals_symengine_kane(set_name):
     em, ef = _worst(_function("lagrange_se", set_name), _function("kane_se", set_name), set_name)
     assert em <= TOL and ef <= TOL, (em, ef)
 
 
-@pytest.mark.parametrize(("method", "set_name"), [("kane", "tfa1"), ("lagrange", "tfa1"), ("kane", "tower1")])
+# sympy.physics.mechanics is slow (~25 s of CPU for Lagrange on tfa1 or Kane on tower1): the default run checks
+# its Kane on tfa1, nightly the other two (and every method on every set, below).
+@pytest.mark.parametrize(("method", "set_name"), [("kane", "tfa1"),
+                                                  pytest.param("lagrange", "tfa1", marks=pytest.mark.nightly),
+                                                  pytest.param("kane", "tower1", marks=pytest.mark.nightly)])
 def test_sympy_mechanics_equals_symengine_kane(method, set_name):
     em, ef = _worst(_function(method, set_name), _function("kane_se", set_name), set_name)
     assert em <= TOL and ef <= TOL, (em, ef)
