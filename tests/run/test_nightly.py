@@ -97,6 +97,32 @@ override = { sim = { tmax = 4.0 } }
         load_matrix(m)
 
 
+def test_a_partly_stored_matrix_plans_only_the_missing_tasks(tmp_path: Path) -> None:
+    """The resume logic without the kill (the default run's version of the test below, which runs under
+    nightly): tasks finished by a worker (:func:`harness.run.store.execute`, here in-process) are planned as
+    cached with their stored records, untouched, and only the others as pending; a rerun of the planning
+    neither rewrites nor loses them, and each stored result is the full record."""
+    from harness.run.store import execute
+
+    tmaxes = (0.5, 1.0, 1.5)
+    matrix = tmp_path / "m.toml"
+    matrix.write_text("".join(f'[[task]]\nbackend = "kane_native"\ncase = "free_decay_parked"\n'
+                              f"override = {{ sim = {{ tmax = {t} }} }}\n" for t in tmaxes))
+    store = ResultStore(tmp_path / "store")
+    states = plan(load_matrix(matrix), store)
+    assert [s.status for s in states] == ["pending"] * 3
+    done = [execute(s.task, store.root) for s in states[:2]]   # the run is stopped after two tasks
+    assert [r["status"] for r in done] == ["ok", "ok"]
+    mtimes = {s.task.key: store.record_path(s.task.key).stat().st_mtime_ns for s in states[:2]}
+    again = plan(load_matrix(matrix), store)
+    assert [(s.cached, s.status) for s in again] == [(True, "ok"), (True, "ok"), (False, "pending")]
+    assert [s.record for s in again[:2]] == done
+    assert {k: store.record_path(k).stat().st_mtime_ns for k in mtimes} == mtimes
+    lengths = [float(store.load(s.task.key).time[-1]) for s in again[:2]]
+    assert lengths == pytest.approx(list(tmaxes[:2]), abs=1e-9)
+
+
+@pytest.mark.nightly
 def test_killed_run_resumes_without_recomputing_or_losing_tasks(tmp_path: Path) -> None:
     tmaxes = (2.0, 3.0, 4.0, 5.0, 6.0)
     matrix = tmp_path / "m.toml"
