@@ -148,12 +148,15 @@ def _decay_errors(method: str, dofs: tuple[str, ...], case) -> dict[str, float]:
     return {ch: nrmse(ys[ch], yn[ch], float(np.ptp(yn[ch]))) for ch in CHANNELS if np.ptp(yn[ch]) > 1e-9}
 
 
+# The sympy.physics.mechanics derivations (lagrange, kane: ~30 s each, measured on a loaded 2-core machine)
+# decay under nightly; the default run holds the property on the symengine ones, which test_symbolic_agreement
+# shows equal to them.
 @pytest.mark.parametrize(("method", "dofs", "case_name"),
                          [("kane_se", DOF_SETS["full16"], "free_decay_spinning"),
                           ("lagrange_se", DOF_SETS["flap1"], "free_decay_spinning"),
                           ("lagrange_se", ONE_PLANE_TOWER, "free_decay_spinning"),
-                          ("lagrange", DOF_SETS["tfa1"], "free_decay_parked"),
-                          ("kane", DOF_SETS["tower1"], "free_decay_parked")])
+                          pytest.param("lagrange", DOF_SETS["tfa1"], "free_decay_parked", marks=pytest.mark.nightly),
+                          pytest.param("kane", DOF_SETS["tower1"], "free_decay_parked", marks=pytest.mark.nightly)])
 def test_free_decay_matches_kane_native(method, dofs, case_name):
     """NRMSE <= 0.1 % on every paper channel that moves (8 s, ABM4 at 0.01 s for both models)."""
     errs = _decay_errors(method, dofs, get_case(case_name))
