@@ -9,7 +9,6 @@ executable).
 from __future__ import annotations
 
 import dataclasses
-import os
 import re
 import subprocess
 from pathlib import Path
@@ -23,7 +22,6 @@ from harness.spec.cases import case_from_deck
 from harness.spec.model import compare_specs
 
 FST = "NREL5MW_Land.fst"
-OPENFAST = Path(os.environ.get("KANEWT_OPENFAST", "/work/openfast/install/bin/openfast"))
 
 
 def _line_index(lines: list[str], var: str) -> int:
@@ -197,11 +195,16 @@ def test_default_values(deck_dir: Path, nrel5mw_fst: Path) -> None:
 
 # ------------------------------------------------------------------------------------------- OpenFAST itself
 def _run_openfast(folder: Path) -> subprocess.CompletedProcess[str]:
-    if not OPENFAST.is_file():
-        pytest.skip(f"no OpenFAST executable at {OPENFAST} (set KANEWT_OPENFAST)")
+    from backends.openfast.executable import find_executable
+    from harness.errors import KanewtError
+
+    try:
+        exe = find_executable()
+    except KanewtError as exc:
+        pytest.skip(str(exc))
     fst = folder / FST
     replace_lines(fst, "TMax", None, ["0.02 TMax"])
-    return subprocess.run([str(OPENFAST), fst.name], cwd=folder, capture_output=True, text=True, timeout=300)
+    return subprocess.run([str(exe), fst.name], cwd=folder, capture_output=True, text=True, timeout=300)
 
 
 @pytest.mark.parametrize("edits", [WITHOUT, INSTEAD], ids=["without the optional lines", "legacy and alternatives"])

@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import os
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +29,6 @@ from harness.spec.model import TurbineSpec
 #: The NREL 5MW AeroDyn blade of OpenFAST's regression tests as shipped in the ROSCO wheel (aerodynamic centre
 #: off the pitch axis: BlSwpAC down to -0.57 m, BlCrvAC down to -0.12 m).
 ROSCO_BLADE = Path("Examples/Test_Cases/NREL-5MW/NRELOffshrBsline5MW_AeroDyn_blade.dat")
-PROJECT_BUILD = Path("/work/openfast/install/bin/openfast")
 
 
 def _rosco_blade_file() -> Path:
@@ -218,10 +215,15 @@ def test_offsets_change_the_rotor_loads() -> None:
 
 # ---------------------------------------------------------------------------------------------- live OpenFAST
 def _openfast() -> Path:
-    for candidate in (os.environ.get("KANEWT_OPENFAST"), shutil.which("openfast"), str(PROJECT_BUILD)):
-        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
-            return Path(candidate)
-    pytest.skip("no OpenFAST executable: set KANEWT_OPENFAST or put openfast on PATH")
+    """The OpenFAST executable of ``$KANEWT_OPENFAST`` or ``openfast`` on PATH (the backend's own lookup); skips
+    the test, saying how to point kanewt at one, when there is none."""
+    from backends.openfast.executable import find_executable
+    from harness.errors import KanewtError
+
+    try:
+        return find_executable()
+    except KanewtError as exc:
+        pytest.skip(str(exc))
 
 
 RIGID_3S = get_case("rigid_rated_aero").with_sim(tmax=3.0)

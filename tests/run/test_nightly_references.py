@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -23,15 +22,19 @@ from harness.spec import default_spec, spec_hash
 from harness.spec.cases import case_from_dict, get_case
 
 REPO = REPO_ROOT
-PROJECT_BUILD = Path("/work/openfast/install/bin/openfast")
 CASE = get_case("rated_steady").with_sim(tmax=2.0)
 
 
 def live_executable() -> Path:
-    for candidate in (os.environ.get(exe_mod.ENV_VAR), shutil.which("openfast"), str(PROJECT_BUILD)):
-        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
-            return Path(candidate)
-    pytest.skip(f"no OpenFAST executable: set {exe_mod.ENV_VAR}, put openfast on PATH or build {PROJECT_BUILD}")
+    """The OpenFAST executable of ``$KANEWT_OPENFAST`` or ``openfast`` on PATH (the backend's own lookup); skips
+    the test, saying how to point kanewt at one, when there is none."""
+    from backends.openfast.executable import find_executable
+    from harness.errors import KanewtError
+
+    try:
+        return find_executable()
+    except KanewtError as exc:
+        pytest.skip(str(exc))
 
 
 # ------------------------------------------------------------------------------------------- store keys

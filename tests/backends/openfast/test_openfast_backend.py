@@ -3,9 +3,7 @@ behind; with a real OpenFAST v5 executable, kanewt's deck reproduces the OpenFAS
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
 import stat
 import tempfile
 import time
@@ -25,8 +23,6 @@ from harness.spec.cases import Case, get_case
 
 REPO = REPO_ROOT
 REFERENCES = SHARED_DIR / "reference" / "openfast"
-#: Where the project's OpenFAST build is installed on the development machines (see /work/openfast/README.md).
-PROJECT_BUILD = Path("/work/openfast/install/bin/openfast")
 NRMSE_TOL = 1e-4
 
 BANNER = """ **************************************************************************************************
@@ -186,10 +182,15 @@ def test_fatal_message_without_the_encountered_line() -> None:
 
 # ---------------------------------------------------------------------------------------------- live runs
 def live_executable() -> Path:
-    for candidate in (os.environ.get(exe_mod.ENV_VAR), shutil.which("openfast"), str(PROJECT_BUILD)):
-        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
-            return Path(candidate)
-    pytest.skip(f"no OpenFAST executable: set {exe_mod.ENV_VAR}, put openfast on PATH or build {PROJECT_BUILD}")
+    """The OpenFAST executable of ``$KANEWT_OPENFAST`` or ``openfast`` on PATH (the backend's own lookup); skips
+    the test, saying how to point kanewt at one, when there is none."""
+    from backends.openfast.executable import find_executable
+    from harness.errors import KanewtError
+
+    try:
+        return find_executable()
+    except KanewtError as exc:
+        pytest.skip(str(exc))
 
 
 def reference(name: str) -> Result:

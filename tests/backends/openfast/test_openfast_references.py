@@ -8,8 +8,6 @@ file that ships no reference gets one and ``kanewt compare kane_native`` then ve
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import stat
 from pathlib import Path
 
@@ -23,7 +21,6 @@ from harness.run.registry import get_backend
 from harness.spec import default_spec, spec_hash
 from harness.spec.cases import get_case, read_case
 
-PROJECT_BUILD = Path("/work/openfast/install/bin/openfast")
 EXE_ENV = "KANEWT_OPENFAST"
 CASE_TOML = """name = "{name}"
 [wind]
@@ -59,10 +56,15 @@ def one_line_error(capsys: pytest.CaptureFixture[str]) -> str:
 
 
 def live_executable() -> Path:
-    for candidate in (os.environ.get(EXE_ENV), shutil.which("openfast"), str(PROJECT_BUILD)):
-        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
-            return Path(candidate)
-    pytest.skip(f"no OpenFAST executable: set {EXE_ENV}, put openfast on PATH or build {PROJECT_BUILD}")
+    """The OpenFAST executable of ``$KANEWT_OPENFAST`` or ``openfast`` on PATH (the backend's own lookup); skips
+    the test, saying how to point kanewt at one, when there is none."""
+    from backends.openfast.executable import find_executable
+    from harness.errors import KanewtError
+
+    try:
+        return find_executable()
+    except KanewtError as exc:
+        pytest.skip(str(exc))
 
 
 # ------------------------------------------------------------------------------------------------ bad input
