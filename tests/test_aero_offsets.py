@@ -19,7 +19,8 @@ from backends.kane_native.simulate import build
 from harness.deck.aerodyn import cant_angle_deg, read_ad_blade
 from harness.physics.aero.bem import Stations
 from harness.physics.aero.from_spec import aero_centre_offsets, rotor_aero_from_spec
-from harness.physics.aero.rotor import SteadyWind, _element_frames, rigid_rotor_geometry
+from harness.physics.aero.rotor import _element_frames, rigid_rotor_geometry
+from harness.physics.inflow import SteadyWindField
 from harness.physics.mapping import Line2MotionMap, LineToPointMap, lump_line_loads
 from harness.results import Result
 from harness.run.registry import SimOptions, get_backend
@@ -210,7 +211,7 @@ def test_offsets_change_the_rotor_loads() -> None:
         st = rigid_rotor_geometry(rot.TipRad, rot.HubRad, rot.PreCone[0], nac.ShftTilt, nac.OverHang,
                                   spec.hub_height, 0.0, 12.1, 0.0, spec.aero_blade.BlSpn,
                                   offsets=aero_centre_offsets(spec))
-        return rotor_aero_from_spec(spec).evaluate(st, SteadyWind(11.4)).rotor["RtAeroCp"]
+        return rotor_aero_from_spec(spec).evaluate(st, SteadyWindField(11.4), t=0.0).rotor["RtAeroCp"]
 
     assert abs(cp(offset_spec(False)) / cp(default_spec()) - 1.0) > 1e-3
 

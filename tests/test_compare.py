@@ -17,8 +17,6 @@ from click.testing import CliRunner
 from harness.cli.verify import compare as compare_cmd
 from harness.errors import CaseError
 from harness.results import Result, write_outb
-from harness.results.library import find_case
-from harness.results.library import load_reference as library_reference
 from harness.results.reference import load_reference
 from harness.verify.compare import (
     CompareError,
@@ -307,7 +305,6 @@ TOLERANCE_FLOORS = {"nrmse": 1e-5, "mean_rel_error": 2.5e-7, "dominant_peak_rel_
 def test_accuracy_bounds_are_at_most_five_times_the_measured_error() -> None:
     """Every accuracy bound is at most 5x the largest value its check measured in the stored golden runs
     (over its channels, cases and record lengths), or the stated floor: a real loss of accuracy fails."""
-    from harness.errors import CaseError
     from harness.results.library import load_reference as find_reference
     from harness.run.inputs import case_inputs
 
