@@ -1,5 +1,5 @@
-"""``kanewt bench`` (harness/bench.py): ratios from a pytest-benchmark JSON, regressions against the previous
-run, and one real (short) run of the suite that stores its JSON with the machine information.
+"""``kanewt bench --suite`` (harness/run/bench_suite.py): ratios from a pytest-benchmark JSON, regressions against
+the previous run, and one real (short) run of the suite that stores its JSON with the machine information.
 
 Timings are never asserted here: the documents are synthetic, or only their structure is checked.
 """
@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from harness.cli.verify import bench as bench_cmd
-from harness.run.bench import compare_runs, run_suite, summarise
+from harness.cli.bench import bench as bench_cmd
+from harness.run.bench_suite import compare_runs, run_suite, summarise
 
 
 def bench_doc(medians: dict[str, float], extra: dict[str, dict] | None = None) -> dict:
@@ -52,10 +52,11 @@ def test_regressions_above_ten_percent_are_flagged() -> None:
 def test_bench_compare_command_exit_code(tmp_path: Path) -> None:
     (tmp_path / "bench-20260101T000000Z.json").write_text(json.dumps(bench_doc({"a": 1.0, "b": 2.0})))
     (tmp_path / "bench-20260102T000000Z.json").write_text(json.dumps(bench_doc({"a": 1.02, "b": 2.5})))
-    r = CliRunner().invoke(bench_cmd, ["--no-run", "--compare", "--out-dir", str(tmp_path)])
+    r = CliRunner().invoke(bench_cmd, ["--suite", "--no-run", "--compare", "--out-dir", str(tmp_path)])
     assert r.exit_code == 1, r.output
     assert "REGRESSION" in next(line for line in r.output.splitlines() if line.startswith("benchmarks/test_x.py::b"))
-    r = CliRunner().invoke(bench_cmd, ["--no-run", "--compare", "--threshold", "0.3", "--out-dir", str(tmp_path)])
+    r = CliRunner().invoke(bench_cmd, ["--suite", "--no-run", "--compare", "--threshold", "0.3",
+                                       "--out-dir", str(tmp_path)])
     assert r.exit_code == 0, r.output
 
 

@@ -1,8 +1,9 @@
 """The ``kanewt`` command line: one click group.
 
 Commands: ``spec``, ``cases`` (:mod:`.spec`); ``backends``, ``simulate``, ``modes`` (:mod:`.simulate`);
-``compare``, ``report``, ``nightly``, ``bench`` (:mod:`.verify`); ``campbell`` (:mod:`.campbell`); ``study loss``,
-``study derive`` and the alias ``derive`` (:mod:`.study`, contributed by :mod:`harness.studies`);
+``compare``, ``report``, ``nightly`` (:mod:`.verify`); ``bench`` (:mod:`.bench`); ``campbell``
+(:mod:`.campbell`); ``study loss``, ``study derive`` and the alias ``derive`` (:mod:`.study`, contributed by
+:mod:`harness.studies`);
 ``reference make``, ``reference list`` and ``reference convert`` (:mod:`.reference`).
 
 Exit codes: 0 success, 1 a comparison or gate failed, 2 bad input (one-line message, no traceback).
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 import click
 
-from harness.cli import reference, simulate, spec, study, verify
+from harness.cli import bench, reference, simulate, spec, study, verify
 from harness.cli.campbell import campbell_command
 from harness.errors import KanewtError
 
@@ -31,7 +32,8 @@ def cli() -> None:
     """
 
 
-for _command in (*spec.COMMANDS, *simulate.COMMANDS, *verify.COMMANDS, *study.COMMANDS, *reference.COMMANDS):
+for _command in (*spec.COMMANDS, *simulate.COMMANDS, *verify.COMMANDS, *bench.COMMANDS, *study.COMMANDS,
+                 *reference.COMMANDS):
     cli.add_command(_command)
 cli.add_command(study.derive_alias, "derive")
 cli.add_command(campbell_command)

@@ -1,4 +1,4 @@
-"""The harness commands of the ``kanewt`` CLI: ``compare``, ``report``, ``nightly`` and ``bench``.
+"""The harness commands of the ``kanewt`` CLI: ``compare``, ``report`` and ``nightly`` (``bench``: :mod:`.bench`).
 
 Each is a :class:`click.Command` the main group (``harness.cli``) attaches; exit codes follow the CLI's
 contract: 0 success, 1 a comparison, gate or benchmark regression failed, 2 bad input (a
@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from harness.spec.cases import Case
     from harness.spec.model import TurbineSpec
 
-__all__ = ["compare", "report", "nightly", "bench", "COMMANDS"]
+__all__ = ["compare", "report", "nightly", "COMMANDS"]
 
 _RESULT_SUFFIXES = (".out", ".outb", ".out.gz")
 
@@ -244,67 +244,4 @@ def nightly(ctx: click.Context, matrix_path: str | None, scheduler: str | None, 
         ctx.exit(1)
 
 
-# ------------------------------------------------------------------------------------------------ bench
-@click.command("bench")
-@click.option("--compare", "do_compare", is_flag=True,
-              help="Compare with the previous stored run; exit 1 on a regression of more than 10 %.")
-@click.option("--out-dir", type=click.Path(file_okay=False), default=None,
-              help="Where the JSON is stored (default: reports/bench).")
-@click.option("-k", "select", default=None, help="pytest -k expression selecting benchmarks.")
-@click.option("--tmax", type=float, default=None, help="Simulated time of the full-run benchmarks (s).")
-@click.option("--no-run", is_flag=True,
-              help="Do not run; summarise (and with --compare, compare) stored runs.")
-@click.option("--threshold", type=float, default=None, help="Regression threshold (default 0.10).")
-@click.pass_context
-def bench(ctx: click.Context, do_compare: bool, out_dir: str | None, select: str | None, tmax: float | None,
-          no_run: bool, threshold: float | None) -> None:
-    """Run the pytest-benchmark suite (benchmarks/) and store its JSON with machine info."""
-    from harness.run.bench import (
-        REGRESSION_THRESHOLD,
-        compare_runs,
-        default_bench_dir,
-        format_changes,
-        format_summary,
-        load_bench,
-        run_suite,
-        stored_runs,
-        summarise,
-    )
-
-    folder = Path(out_dir) if out_dir else default_bench_dir()
-    limit = REGRESSION_THRESHOLD if threshold is None else threshold
-    if no_run:
-        runs = stored_runs(folder)
-        if not runs:
-            raise KanewtError(f"no stored benchmark runs in {folder}")
-        new_path, code = runs[-1], 0
-    else:
-        code, new_path = run_suite(folder, select=select, tmax=tmax)
-        if not new_path.is_file():
-            raise KanewtError(f"the benchmark run wrote no JSON (pytest exit code {code})")
-        if code != 0:
-            click.echo(f"kanewt bench: pytest exited with code {code}", err=True)
-    doc = load_bench(new_path)
-    click.echo(f"benchmarks: {new_path}")
-    click.echo(format_summary(summarise(doc)))
-    status = 0 if code == 0 else 1
-    if do_compare:
-        previous = [p for p in stored_runs(folder) if p != new_path and p.name < new_path.name]
-        if not previous:
-            click.echo("no previous run to compare with")
-        else:
-            changes, gone, new = compare_runs(load_bench(previous[-1]), doc, limit)
-            click.echo(f"compared with {previous[-1].name}:")
-            click.echo(format_changes(changes, limit))
-            for name in gone:
-                click.echo(f"  only in the previous run: {name}")
-            for name in new:
-                click.echo(f"  new: {name}")
-            if any(c.regression for c in changes):
-                status = 1
-    if status:
-        ctx.exit(status)
-
-
-COMMANDS = (compare, report, nightly, bench)
-
+COMMANDS = (compare, report, nightly)

@@ -24,7 +24,7 @@ from typing import Any
 from harness.errors import KanewtError
 from harness.report.figures import derivation_cost_figure
 from harness.report.html import esc, img, table
-from harness.run.bench import BenchRow, load_bench, stored_runs, summarise
+from harness.run.bench_suite import BenchRow, load_bench, stored_runs, summarise
 from harness.verify.tolerances import Tolerances
 
 __all__ = [

@@ -1,210 +1,266 @@
-"""``kanewt bench``: run the pytest-benchmark suite in ``benchmarks/``, store its JSON, derive ratios.
+"""``kanewt bench``: whole simulations of several backends against OpenFAST, side by side on this machine.
 
-The suite (``benchmarks/``: right-hand-side evaluation, aerodynamics evaluation, full runs per backend)
-runs in a subprocess ``python -m pytest benchmarks --benchmark-enable --benchmark-json FILE``; the JSON
-(with the machine information added by ``benchmarks/conftest.py``) is kept as
-``<out_dir>/bench-YYYYmmddTHHMMSSZ.json`` (default ``reports/bench``), the newest of which the reports
-read.
+What is measured. For every case (default: the rated case ``rated_steady``, the ROSCO case ``rosco_16ms``
+and the turbulent case ``turb_8ms_vs``; cases are found by name like ``--case`` anywhere,
+:func:`harness.run.inputs.case_inputs`, so the shared ones need ``../shared``) and every backend (default:
+``kane_native``, ``openfast``, ``exudyn``, ``reduced``), the wall time of
+:func:`harness.run.runner.run_backend` over ``tmax`` simulated seconds: what a user waits for, including
+OpenFAST's deck writing and output reading. The repeats alternate the backends run by run (repeat ``r``
+runs them in the listed order rotated by ``r``), so a change of the machine's load spreads over all of
+them instead of falling on one; the median and the spread ``max - min`` of the repeats are kept.
 
-Ratios. A benchmark can declare itself part of a comparison in ``benchmark.extra_info``:
+Warm start. Before the timed runs every (case, backend) runs 10 time steps untimed: numba compiles (or
+loads its cache), DLLs and files are loaded, and a backend that cannot run the case is skipped with the
+reason (a ``NotImplementedError`` is "unsupported", anything else "failed"). The timed runs therefore
+exclude numba compilation; ``cold`` (``--cold``) measures the first run separately, in a fresh
+subprocess with an empty ``NUMBA_CACHE_DIR`` (:mod:`harness.run.bench_cold`).
 
-* ``ratio_group``: benchmarks measured in the same run and compared with each other (e.g. ``"rhs"``);
-  the one with ``baseline = True`` is the denominator, so ``ratio = median / median_baseline`` (numpy vs
-  fast kernel, exudyn vs kane_native, ...);
-* ``case`` and ``simulated_s``: a full simulation; its wall time per simulated second is divided by
-  OpenFAST's stored one (``[openfast]`` in ``reference/tolerances.toml``) to give the OpenFAST ratio.
+Ratios. ``openfast_speedup = median_OpenFAST / median_backend`` (how many times faster than OpenFAST;
+OpenFAST's row is 1) exists only when OpenFAST ran the same case and record length in the same run; it is
+never taken from a wall time measured elsewhere. ``sim_per_wall = tmax / median`` is the real-time factor.
+OpenFAST is measured when its executable is found (``$KANEWT_OPENFAST`` or ``openfast`` on ``PATH``,
+backends/openfast/executable.py), else skipped with that reason (:func:`openfast_status`).
 
-``kanewt bench --compare`` matches benchmarks by ``fullname`` with the previous stored run and flags a
-median more than 10 % slower as a regression.
+The result document (schema :data:`harness.run.bench_results.SCHEMA`) also holds the machine
+(:mod:`harness.run.machine`), its fingerprint, the software versions, the git commit, the date and the load
+average before and after.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import json
-import math
-import os
-import subprocess
-import sys
-from collections.abc import Sequence
-from dataclasses import dataclass
-from pathlib import Path
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 from harness.errors import KanewtError
-from harness.paths import REPO_ROOT
-from harness.verify.tolerances import Tolerances, load_tolerances
+from harness.results import kanewt_version
+from harness.run.machine import load_average, machine_fingerprint, machine_info, software_versions
+from harness.run.progress import progress_bar
+from harness.run.registry import available_backends, get_backend
+from harness.run.runner import git_commit, run_backend
+from harness.run.store import classify_exception
+from harness.spec.cases import Case
+from harness.spec.model import TurbineSpec
 
-__all__ = [
-    "REGRESSION_THRESHOLD",
-    "BenchRow",
-    "Change",
-    "benchmarks_dir",
-    "default_bench_dir",
-    "stored_runs",
-    "load_bench",
-    "summarise",
-    "compare_runs",
-    "run_suite",
-    "format_summary",
-    "format_changes",
-]
+__all__ = ["DEFAULT_CASES", "DEFAULT_BACKENDS", "DEFAULT_REPEATS", "WARMUP_STEPS", "OPENFAST", "BenchCase",
+           "BenchSettings", "openfast_status", "resolve_cases", "backend_order", "summarise_walls",
+           "run_bench"]
 
-#: A median this much slower (relative) than the previous run is flagged.
-REGRESSION_THRESHOLD = 0.10
+#: The rated case, a ROSCO case and a turbulent case (issue 16).
+DEFAULT_CASES = ("rated_steady", "rosco_16ms", "turb_8ms_vs")
+#: kane_native against OpenFAST, exudyn and the reduced model.
+DEFAULT_BACKENDS = ("kane_native", "openfast", "exudyn", "reduced")
+DEFAULT_REPEATS = 3
+#: Time steps of the untimed warm-up run of every (case, backend).
+WARMUP_STEPS = 10
+OPENFAST = "openfast"
+_OPENFAST_HINT = "set KANEWT_OPENFAST=/path/to/openfast or put openfast on PATH"
 
-_REPO = REPO_ROOT
-
-
-def benchmarks_dir() -> Path:
-    """The ``benchmarks/`` folder of the checkout."""
-    return _REPO / "benchmarks"
-
-
-def default_bench_dir() -> Path:
-    """Where ``kanewt bench`` stores its JSON: ``reports/bench`` in the working directory."""
-    return Path.cwd() / "reports" / "bench"
-
-
-def stored_runs(folder: Path) -> list[Path]:
-    """The stored benchmark JSON files in ``folder``, oldest first (names carry UTC timestamps)."""
-    if not folder.is_dir():
-        return []
-    return sorted(folder.glob("bench-*.json"))
-
-
-def load_bench(path: Path) -> dict[str, Any]:
-    """A pytest-benchmark JSON document (``benchmarks`` list required)."""
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise KanewtError(f"{path}: benchmark file not found") from None
-    except json.JSONDecodeError as exc:
-        raise KanewtError(f"{path}:{exc.lineno}: invalid benchmark JSON: {exc.msg}") from None
-    if not isinstance(doc, dict) or not isinstance(doc.get("benchmarks"), list):
-        raise KanewtError(f"{path}: not a pytest-benchmark JSON file (no 'benchmarks' list)")
-    return doc
+Echo = Callable[[str], None]
 
 
 @dataclass(frozen=True)
-class BenchRow:
-    """One benchmark of a run with its ratios (``None`` where no baseline exists)."""
+class BenchCase:
+    """A case to measure: its turbine and case (``tmax`` already set), or why it cannot be run here."""
 
     name: str
-    fullname: str
-    group: str
-    median_s: float
-    min_s: float
-    rounds: int
-    ratio_group: str | None
-    baseline: bool
-    baseline_ratio: float | None
-    openfast_ratio: float | None
-    extra: dict[str, Any]
+    spec: TurbineSpec | None
+    case: Case | None
+    reason: str | None = None
 
 
-def summarise(doc: dict[str, Any], tolerances: Tolerances | None = None) -> list[BenchRow]:
-    """Rows of a benchmark run: medians, ratios to the in-run baseline and to OpenFAST's wall time."""
-    tol = tolerances or load_tolerances()
-    benches = [b for b in doc.get("benchmarks", []) if isinstance(b, dict) and "stats" in b]
-    base: dict[str, float] = {}
-    for b in benches:
-        extra = b.get("extra_info") or {}
-        if extra.get("ratio_group") and extra.get("baseline"):
-            base[str(extra["ratio_group"])] = float(b["stats"]["median"])
+@dataclass(frozen=True)
+class BenchSettings:
+    """What ``kanewt bench`` measures: case names, backend names, record length (None: each case's own),
+    timed repeats per (case, backend), and whether the cold start is measured too."""
+
+    cases: tuple[str, ...] = DEFAULT_CASES
+    backends: tuple[str, ...] = DEFAULT_BACKENDS
+    tmax: float | None = None
+    repeats: int = DEFAULT_REPEATS
+    cold: bool = False
+    extra: dict[str, dict[str, str]] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"cases": list(self.cases), "backends": list(self.backends), "tmax_s": self.tmax,
+                "repeats": self.repeats, "cold": self.cold,
+                "warmup": f"{WARMUP_STEPS} time steps of each (case, backend) untimed before the timed runs: "
+                          "numba compilation is not in the timed runs" +
+                          ("; cold start measured separately (fresh subprocess, empty NUMBA_CACHE_DIR)"
+                           if self.cold else "; cold start not measured (--cold)")}
+
+
+def openfast_status() -> tuple[str | None, str | None]:
+    """``(version, None)`` when the openfast backend finds an OpenFAST executable, else ``(None, reason)``."""
+    found = available_backends()
+    if OPENFAST not in found:
+        return None, "the openfast backend is not registered"
+    version = found[OPENFAST].version()
+    if not version or version == "not found":
+        return None, f"no OpenFAST executable found ({_OPENFAST_HINT})"
+    return version, None
+
+
+def _rosco_reason(case: Case) -> str | None:
+    """Why a case that calls ROSCO cannot run here (ROSCO not installed), else None."""
+    if not (case.control.uses_dll and case.control.dll == "rosco"):
+        return None
+    from harness.physics.controller.rosco import find_rosco
+
+    try:
+        find_rosco()
+    except KanewtError as exc:
+        return f"ROSCO is not available: {exc}"
+    return None
+
+
+def resolve_cases(names: Sequence[str], tmax: float | None) -> list[BenchCase]:
+    """The cases by name (built-in, declared or a reference's ``case.json``) with ``tmax`` applied; a case
+    that is not found (``../shared`` absent) or needs ROSCO that is not installed carries the reason."""
+    from harness.run.inputs import case_inputs
+
+    out = []
+    for name in names:
+        try:
+            spec, case = case_inputs(name)
+        except KanewtError as exc:
+            out.append(BenchCase(name, None, None, f"case not found: {exc}"))
+            continue
+        if tmax is not None:
+            case = case.with_sim(tmax=float(tmax))
+        reason = _rosco_reason(case)
+        out.append(BenchCase(name, None if reason else spec, None if reason else case, reason))
+    return out
+
+
+def backend_order(backends: Sequence[str], repeat: int) -> list[str]:
+    """The backends of repeat ``repeat`` (0-based): the list rotated left by ``repeat``."""
+    n = len(backends)
+    if n == 0:
+        return []
+    k = repeat % n
+    return list(backends[k:]) + list(backends[:k])
+
+
+def summarise_walls(walls: Sequence[float], tmax: float) -> dict[str, Any]:
+    """Median, min, max, spread ``max - min`` (s and relative to the median) and ``tmax / median``."""
+    if not walls:
+        raise KanewtError("summarise_walls: no wall times")
+    med = float(statistics.median(walls))
+    lo, hi = float(min(walls)), float(max(walls))
+    return {"walls_s": [float(w) for w in walls], "median_s": med, "min_s": lo, "max_s": hi,
+            "spread_s": hi - lo, "spread_rel": (hi - lo) / med if med > 0 else None,
+            "sim_per_wall": tmax / med if med > 0 else None}
+
+
+def _warm_up(backend: str, bc: BenchCase, extra: dict[str, str]) -> str | None:
+    """Run ``WARMUP_STEPS`` steps untimed; the reason when the backend cannot run the case, else None."""
+    assert bc.case is not None and bc.spec is not None
+    short = bc.case.with_sim(tmax=WARMUP_STEPS * bc.case.sim.dt)
+    try:
+        run_backend(backend, bc.spec, short, quiet=True, extra=extra)
+    except Exception as exc:  # noqa: BLE001 - a backend that cannot run a case is skipped with the reason
+        status, message = classify_exception(exc)
+        return f"{status}: {message}"
+    return None
+
+
+def _runnable(settings: BenchSettings, cases: Sequence[BenchCase], echo: Echo
+              ) -> tuple[dict[str, list[str]], list[dict[str, Any]], dict[str, Any]]:
+    """Per runnable case, the backends that passed the warm-up; the skipped pairs; OpenFAST's status."""
+    skipped: list[dict[str, Any]] = []
+    of_version, of_reason = openfast_status() if OPENFAST in settings.backends else (None, None)
+    known = available_backends()
+    plan: dict[str, list[str]] = {}
+    for bc in cases:
+        if bc.reason:
+            skipped.append({"case": bc.name, "backend": None, "reason": bc.reason})
+            continue
+        plan[bc.name] = []
+        for b in settings.backends:
+            reason = (f"unknown backend; available: {', '.join(sorted(known))}" if b not in known
+                      else of_reason if b == OPENFAST and of_reason else None)
+            if reason is None:
+                echo(f"warm-up: {bc.name} {b} ({WARMUP_STEPS} steps)")
+                reason = _warm_up(b, bc, settings.extra.get(b, {}))
+            if reason:
+                skipped.append({"case": bc.name, "backend": b, "reason": reason})
+            else:
+                plan[bc.name].append(b)
+    status = {"measured": of_version is not None and OPENFAST in settings.backends, "version": of_version,
+              "reason": of_reason if OPENFAST in settings.backends else "not requested (--backends)"}
+    return plan, skipped, status
+
+
+def _timed_runs(settings: BenchSettings, cases: dict[str, BenchCase], plan: dict[str, list[str]],
+                echo: Echo, quiet: bool) -> dict[tuple[str, str], list[float]]:
+    """The timed, alternating repeats: wall time (s) per (case, backend)."""
+    walls: dict[tuple[str, str], list[float]] = {(c, b): [] for c, bs in plan.items() for b in bs}
+    total = len(walls) * settings.repeats
+    done = 0
+    with progress_bar("kanewt bench", max(total, 1), quiet=quiet, min_seconds=0.0) as update:
+        for name, backends in plan.items():
+            bc = cases[name]
+            assert bc.spec is not None and bc.case is not None
+            for r in range(settings.repeats):
+                for b in backend_order(backends, r):
+                    t0 = time.perf_counter()
+                    run_backend(b, bc.spec, bc.case, quiet=True, extra=settings.extra.get(b, {}))
+                    wall = time.perf_counter() - t0
+                    walls[(name, b)].append(wall)
+                    done += 1
+                    update(done, total)
+                    echo(f"[{done}/{total}] {name} {b} repeat {r + 1}: {wall:.2f} s")
+    return walls
+
+
+def _rows(cases: dict[str, BenchCase], walls: dict[tuple[str, str], list[float]]) -> list[dict[str, Any]]:
     rows = []
-    for b in benches:
-        extra = dict(b.get("extra_info") or {})
-        med = float(b["stats"]["median"])
-        grp = extra.get("ratio_group")
-        b_ratio = med / base[str(grp)] if grp and str(grp) in base and base[str(grp)] > 0 else None
-        of_ratio = None
-        per_sim = tol.openfast_seconds_per_simulated_second(str(extra.get("case", "")))
-        sim = extra.get("simulated_s")
-        if per_sim and isinstance(sim, int | float) and sim > 0:
-            of_ratio = (med / float(sim)) / per_sim
-        rows.append(BenchRow(name=str(b.get("name")), fullname=str(b.get("fullname", b.get("name"))),
-                             group=str(b.get("group") or ""), median_s=med, min_s=float(b["stats"]["min"]),
-                             rounds=int(b["stats"].get("rounds", 0)),
-                             ratio_group=None if grp is None else str(grp),
-                             baseline=bool(extra.get("baseline")), baseline_ratio=b_ratio,
-                             openfast_ratio=of_ratio, extra=extra))
+    for (name, b), ws in walls.items():
+        case = cases[name].case
+        assert case is not None
+        rows.append({"case": name, "backend": b, "tmax_s": case.sim.tmax, "dt_s": case.sim.dt,
+                     "backend_version": get_backend(b).version(), **summarise_walls(ws, case.sim.tmax),
+                     "openfast_speedup": None})
+    for row in rows:
+        of = walls.get((row["case"], OPENFAST))
+        if of:
+            row["openfast_speedup"] = float(statistics.median(of)) / row["median_s"]
     return rows
 
 
-@dataclass(frozen=True)
-class Change:
-    """Median of one benchmark in the previous and the new run; ``regression`` when slower than allowed."""
+def run_bench(settings: BenchSettings, echo: Echo | None = None, quiet: bool = False) -> dict[str, Any]:
+    """Measure ``settings`` and return the result document (not yet stored; see
+    :func:`harness.run.bench_results.save_result`). ``echo`` gets one line per warm-up and timed run."""
+    say: Echo = echo or (lambda _line: None)
+    if settings.repeats < 1:
+        raise KanewtError(f"kanewt bench: --repeats must be at least 1, found {settings.repeats}")
+    if settings.tmax is not None and not settings.tmax > 0:
+        raise KanewtError(f"kanewt bench: --tmax must be positive, found {settings.tmax}")
+    info = machine_info()
+    before = load_average()
+    started = _dt.datetime.now(_dt.UTC)
+    resolved = resolve_cases(settings.cases, settings.tmax)
+    plan, skipped, of_status = _runnable(settings, resolved, say)
+    by_name = {bc.name: bc for bc in resolved}
+    walls = _timed_runs(settings, by_name, plan, say, quiet)
+    cold: list[dict[str, Any]] = []
+    if settings.cold:
+        from harness.run.bench_cold import measure_cold
 
-    fullname: str
-    old_median_s: float
-    new_median_s: float
-    change: float  # new / old - 1
-    regression: bool
-
-
-def compare_runs(old: dict[str, Any], new: dict[str, Any], threshold: float = REGRESSION_THRESHOLD
-                 ) -> tuple[list[Change], list[str], list[str]]:
-    """Match benchmarks by ``fullname``; returns (changes, only in old, only in new)."""
-    def medians(doc: dict[str, Any]) -> dict[str, float]:
-        return {str(b.get("fullname", b.get("name"))): float(b["stats"]["median"])
-                for b in doc.get("benchmarks", []) if isinstance(b, dict) and "stats" in b}
-
-    mo, mn = medians(old), medians(new)
-    changes = []
-    for name in sorted(set(mo) & set(mn)):
-        ch = mn[name] / mo[name] - 1.0 if mo[name] > 0 else math.inf
-        changes.append(Change(name, mo[name], mn[name], ch, ch > threshold))
-    return changes, sorted(set(mo) - set(mn)), sorted(set(mn) - set(mo))
-
-
-def run_suite(out_dir: Path, select: str | None = None, tmax: float | None = None,
-              extra_args: Sequence[str] = ()) -> tuple[int, Path]:
-    """Run ``benchmarks/`` with pytest-benchmark enabled; returns (pytest exit code, JSON path)."""
-    bdir = benchmarks_dir()
-    if not bdir.is_dir():
-        raise KanewtError(f"no benchmarks folder at {bdir} (kanewt bench needs a source checkout)")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%SZ")
-    path = out_dir / f"bench-{stamp}.json"
-    k = 1
-    while path.exists():
-        path = out_dir / f"bench-{stamp}-{k}.json"
-        k += 1
-    cmd = [sys.executable, "-m", "pytest", str(bdir), "--benchmark-enable", f"--benchmark-json={path}",
-           "-p", "no:cacheprovider", "-q", "-rs"]
-    if select:
-        cmd += ["-k", select]
-    cmd += list(extra_args)
-    env = dict(os.environ)
-    if tmax is not None:
-        env["KANEWT_BENCH_TMAX"] = f"{tmax:g}"
-    proc = subprocess.run(cmd, cwd=_REPO, env=env, check=False)
-    return proc.returncode, path
-
-
-def _fmt_ratio(r: float | None) -> str:
-    return "-" if r is None else f"{r:.3g}"
-
-
-def format_summary(rows: Sequence[BenchRow]) -> str:
-    """Text table: benchmark, median, min, rounds, ratio to the in-run baseline, ratio to OpenFAST."""
-    head = ("benchmark", "median (s)", "min (s)", "rounds", "vs baseline", "vs OpenFAST")
-    body = [(r.name, f"{r.median_s:.4g}", f"{r.min_s:.4g}", str(r.rounds),
-             "baseline" if r.baseline else _fmt_ratio(r.baseline_ratio), _fmt_ratio(r.openfast_ratio))
-            for r in rows]
-    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
-    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)),
-             "  ".join("-" * w for w in widths)]
-    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)).rstrip() for b in body]
-    return "\n".join(lines)
-
-
-def format_changes(changes: Sequence[Change], threshold: float = REGRESSION_THRESHOLD) -> str:
-    """Text table of median changes against the previous run; regressions marked."""
-    lines = [f"{'benchmark':<60} {'old (s)':>10} {'new (s)':>10} {'change':>8}"]
-    for c in changes:
-        flag = f"  REGRESSION (> {threshold:.0%})" if c.regression else ""
-        lines.append(f"{c.fullname[-60:]:<60} {c.old_median_s:>10.4g} {c.new_median_s:>10.4g} "
-                     f"{c.change:>+8.1%}{flag}")
-    return "\n".join(lines)
+        cold = measure_cold(by_name, plan, say)
+    for s in skipped:
+        say(f"skipped: {s['case']} {s['backend'] or '(all backends)'}: {s['reason']}")
+    return {
+        "schema": "kanewt-bench-2",
+        "created": started.isoformat(timespec="seconds"),
+        "finished": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "git_commit": git_commit(), "kanewt_version": kanewt_version(),
+        "machine": info, "fingerprint": machine_fingerprint(info), "software": software_versions(),
+        "load_average": {"before": before, "after": load_average()},
+        "settings": settings.as_dict(), "openfast": of_status,
+        "rows": _rows(by_name, walls), "skipped": skipped, "cold": cold,
+    }
