@@ -109,8 +109,10 @@ def test_case_report_is_self_contained_and_well_formed(ref: Result, tmp_path: Pa
     assert not any("<td>kane_native</td><td>OoPDefl1</td><td>nrmse</td>" in r for r in fail_rows)
     assert "needs module backends.reduced.aero" in html
     assert rep.failed and rep.counts["fail"] >= 2  # exudyn OoPDefl1 and TTDspFA
-    # runtime against OpenFAST's stored 8.0 s for 60 s: 12 s wall -> ratio 1.5
-    assert "<td class=\"num\">1.5</td>" in html
+    # runtime: OpenFAST's stored 8.0 s for 60 s (another machine) is shown with its source, never divided by;
+    # the run's own 12 s wall for 60 s is 0.2 s per simulated s (tests/report/test_report_runtime.py)
+    assert "Stored OpenFAST wall time (not measured here): 8 s for 60 s simulated" in html
+    assert "No ratio is shown" in html and '<td class="num">0.2</td>' in html
     assert "not yet measured" in html and "not yet produced" in html
     doc = json.loads((tmp_path / CASE / "metrics.json").read_text(),
                      parse_constant=lambda c: pytest.fail(f"non-strict JSON {c}"))
@@ -148,8 +150,9 @@ def test_side_sections_render_when_their_files_exist(ref: Result, tmp_path: Path
     assert '<td class="num">0.8</td>' in html  # derive_s read as the derivation time
     assert "derivation cost" in [alt for alt in re.findall(r'alt="([^"]*)"', html)]
     assert "5-DOF reduced model" in html and "0.041" in html
-    # bench: 2.0 s for 10 s simulated vs OpenFAST 8/60 s per s -> 1.5
-    assert "bench-20260101T000000Z.json" in html and '<td class="num">1.5</td>' in html
+    # the pytest-benchmark suite run is listed without a ratio to the stored OpenFAST time (another machine)
+    assert "bench-20260101T000000Z.json" in html and '<td class="num">1.9</td>' in html
+    assert "x faster than OpenFAST" not in html
     assert len(page.srcs) == len(load_tolerances().paper_channels) + 1
 
 

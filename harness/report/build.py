@@ -6,7 +6,8 @@ reference and its spectra (one row per channel, time left, spectrum right: the l
 Figs 6-11; Welch PSDs for turbulent records, plus the controller channels, the wind-step response and the
 damage-equivalent loads where a case has them: :mod:`harness.report.unsteady`); the metrics table coloured by
 pass/fail (:mod:`harness.verify.compare`), drift against the golden metrics, free-decay frequency and damping,
-runtimes against OpenFAST's stored wall time and the latest benchmark run, the symbolic derivation cost,
+runtimes (a ratio to OpenFAST only from a ``kanewt bench`` run on this machine,
+:mod:`harness.report.runtime`), the symbolic derivation cost,
 the loss-of-dynamics comparison when its results exist, and the provenance of every result. Everything is
 embedded: the page has no external resources. The index page is :mod:`harness.report.index`.
 """
@@ -24,12 +25,12 @@ from harness.atomicio import atomic_write
 from harness.paths import REFERENCE_DIR
 from harness.report import html as H
 from harness.report.index import REPORT_FORMAT, build_index, git_commit, now_utc, read_case_summary, summary_md
+from harness.report.runtime import runtime_html
 from harness.report.sections import (
     derivation_cost_html,
     load_derivation_cost,
     load_loss_of_dynamics,
     loss_of_dynamics_html,
-    runtime_html,
 )
 from harness.report.unsteady import CaseFeatures, case_features, fatigue_html, figures_html, settings_of, step_html
 from harness.results import Result, kanewt_version
@@ -277,7 +278,7 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
     ``case_settings`` or the reference's ``case.json``): its ``[wind] type`` and ``[control]`` select the
     turbulence, controller and wind-step sections (:func:`harness.report.unsteady.case_features`).
     Side inputs are read from ``out_root``: ``derivation_cost.json``, ``loss_of_dynamics.json`` and
-    ``bench/bench-*.json``.
+    ``bench/`` (``kanewt bench`` results).
     """
     tol = tolerances or load_tolerances()
     ref = ref if ref is not None else load_reference(case)  # the embedded turbine's reference of that name
@@ -312,7 +313,8 @@ def build_case_report(case: str, entries: Sequence[Entry], out_root: Path, *,
         json.dump(doc, fh, indent=1)
         fh.write("\n")
     with atomic_write(folder / "summary.md") as fh:
-        fh.write(summary_md(case, entry_docs, comps, counts, d_counts, runs, tol, features.shows_fatigue))
+        fh.write(summary_md(case, entry_docs, comps, counts, d_counts, runs, tol, features.shows_fatigue,
+                            bench_folder=out_root / "bench"))
     if echo:
         echo(f"{case}: {counts['pass']} pass, {counts['fail']} fail, {counts['skip']} skip; "
              f"wrote {folder / 'index.html'}")

@@ -14,6 +14,7 @@ from typing import Any
 
 from harness.atomicio import atomic_write
 from harness.report import html as H
+from harness.report.runtime import runtime_md
 from harness.results import kanewt_version
 from harness.verify.compare import Comparison
 from harness.verify.tolerances import Tolerances
@@ -42,8 +43,9 @@ def _md_row(cells: Sequence[Any]) -> str:
 
 def summary_md(case: str, entries: Sequence[dict[str, Any]], comps: dict[str, Comparison],
                counts: dict[str, int], d_counts: dict[str, int], runs: Sequence[dict[str, Any]],
-               tol: Tolerances, fatigue: bool = False) -> str:
-    """The Markdown digest of a case report: runs, checks (failures first), DELs (``fatigue``), runtimes."""
+               tol: Tolerances, fatigue: bool = False, bench_folder: Path | None = None) -> str:
+    """The Markdown digest of a case report: runs, checks (failures first), DELs (``fatigue``), runtimes (a
+    ratio to OpenFAST only from a ``kanewt bench`` result of this machine in ``bench_folder``)."""
     lines = [f"# kanewt report: {case}", "",
              f"Generated {now_utc()} by kanewt {kanewt_version()} (commit {git_commit()}).", "",
              f"Checks: {counts['pass']} passed, {counts['fail']} failed, {counts['skip']} skipped; "
@@ -65,14 +67,7 @@ def summary_md(case: str, entries: Sequence[dict[str, Any]], comps: dict[str, Co
                   "| backend | channel | m | DEL OpenFAST | DEL | rel. error |", "|---|---|---|---|---|---|"]
         lines += [_md_row([b, r["channel"], r["wohler_m"], r["ref_del"], r["del"], r["del_rel_error"]])
                   for b, r in dels]
-    per_sim = tol.openfast_seconds_per_simulated_second(case)
-    if runs:
-        lines += ["", "## Runtime", "", "| backend | simulated (s) | wall (s) | ratio to OpenFAST |",
-                  "|---|---|---|---|"]
-        for r in runs:
-            w, t = r.get("wall_time_s"), r.get("tmax")
-            ratio = (w / t) / per_sim if per_sim and w and t else None
-            lines.append(_md_row([r["backend"], t, w, ratio]))
+    lines += runtime_md(case, runs, tol, bench_folder)
     return "\n".join(lines) + "\n"
 
 

@@ -1,4 +1,5 @@
-"""Report sections fed by files other issues produce: derivation cost, benchmarks, loss of dynamics.
+"""Report sections fed by files other issues produce: derivation cost, loss of dynamics (runtime:
+:mod:`harness.report.runtime`).
 
 Each loader returns ``None`` when its file does not exist (the section then says "not yet measured" /
 "not yet produced") and raises :class:`ReportInputError` naming the file and entry when it is malformed.
@@ -7,7 +8,6 @@ Each loader returns ``None`` when its file does not exist (the section then says
   records, or ``{"runs": [...]}``, each with ``method`` (str), ``dofs`` (list of DOF names or a label),
   ``n_dof`` (int), ``derive_time_s`` (or ``derive_s``), ``ops_raw``, ``ops_cse`` (numbers, ``null`` or
   absent if not reached) and ``status`` (``"ok"``, ``"timeout"``, ``"skipped"``, ...).
-* ``<reports>/bench/bench-*.json``: the newest ``kanewt bench`` run (:mod:`harness.run.bench`).
 * ``<reports>/loss_of_dynamics.json``: the reduced-vs-full-vs-OpenFAST study of
   :mod:`harness.studies.loss_of_dynamics` (``"schema": "kanewt-loss-of-dynamics-1"``: models, NRMSE table, the
   paper's claim, ablations, findings), or generic rows ``{"cases": {CASE: {"note": str, "rows": [ROW]}}}``
@@ -17,15 +17,12 @@ Each loader returns ``None`` when its file does not exist (the section then says
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from harness.errors import KanewtError
 from harness.report.figures import derivation_cost_figure
 from harness.report.html import esc, img, table
-from harness.run.bench_suite import BenchRow, load_bench, stored_runs, summarise
-from harness.verify.tolerances import Tolerances
 
 __all__ = [
     "LOSS_SCHEMA",
@@ -33,8 +30,6 @@ __all__ = [
     "DERIVATION_KEYS",
     "load_derivation_cost",
     "derivation_cost_html",
-    "latest_bench",
-    "runtime_html",
     "load_loss_of_dynamics",
     "loss_of_dynamics_html",
 ]
@@ -121,62 +116,6 @@ def derivation_cost_html(records: list[dict[str, Any]] | None, path: Path) -> st
         body += img(fig, "derivation cost", "Symbolic derivation time and operation count against the number "
                     "of DOFs (log scale), per method.")
     return body
-
-
-# ============================================================================ runtime
-def latest_bench(folder: Path) -> Path | None:
-    runs = stored_runs(folder)
-    return runs[-1] if runs else None
-
-
-def _bench_table(rows: Sequence[BenchRow]) -> str:
-    return table(["benchmark", "group", "median (s)", "min (s)", "rounds", "ratio to in-run baseline",
-                  "ratio to OpenFAST"],
-                 [[r.name, r.ratio_group or r.group, r.median_s, r.min_s, r.rounds,
-                   "baseline" if r.baseline else r.baseline_ratio, r.openfast_ratio] for r in rows])
-
-
-def runtime_html(case: str, runs: Sequence[dict[str, Any]], tolerances: Tolerances,
-                 bench_folder: Path) -> str:
-    """Wall times of the compared runs against OpenFAST's stored one, plus the latest benchmark run.
-
-    ``runs`` hold ``backend``, ``wall_time_s`` and ``tmax`` of each result. The OpenFAST ratio compares
-    wall time per simulated second: ``(wall / tmax) / (wall_OpenFAST / tmax_OpenFAST)``.
-    """
-    per_sim = tolerances.openfast_seconds_per_simulated_second(case)
-    of_wall = tolerances.openfast_walltime_s.get(case)
-    parts = []
-    if per_sim is None:
-        parts.append(f'<p class="note">No OpenFAST wall time stored for {esc(case)} '
-                     "(reference/tolerances.toml [openfast]).</p>")
-    else:
-        parts.append(f"<p>OpenFAST v5.0.0 (single thread, stored): {of_wall:g} s wall for "
-                     f"{tolerances.openfast_simulated_s[case]:g} s simulated = {per_sim:.4g} s per simulated "
-                     "second.</p>")
-    rows = []
-    for r in runs:
-        wall, tmax = r.get("wall_time_s"), r.get("tmax")
-        ratio = (wall / tmax) / per_sim if per_sim and wall and tmax else None
-        rows.append([r["backend"], tmax, wall, (wall / tmax) if wall and tmax else None, ratio])
-    if rows:
-        parts.append(table(["backend", "simulated (s)", "wall (s)", "wall per simulated s",
-                            "ratio to OpenFAST"], rows))
-        parts.append('<p class="note">Wall times of the runs shown above (result provenance; a cached result '
-                     "keeps the wall time of the run that produced it).</p>")
-    path = latest_bench(bench_folder)
-    if path is None:
-        parts.append('<p class="note">Benchmarks: not yet measured (run <code>kanewt bench</code>).</p>')
-    else:
-        doc = load_bench(path)
-        rows_b = summarise(doc, tolerances)
-        info = doc.get("machine_info") or {}
-        cpu = (info.get("cpu") or {}).get("brand_raw") or info.get("processor") or "unknown CPU"
-        parts.append(f"<h3>Latest benchmark run ({esc(path.name)})</h3>"
-                     f"<p>{esc(cpu)}; {esc(info.get('kanewt_cores', info.get('cpu_count', '?')))} cores; "
-                     f"load average at start {esc(info.get('kanewt_loadavg', '?'))}; "
-                     f"{esc(doc.get('datetime', ''))}</p>")
-        parts.append(_bench_table(rows_b) if rows_b else '<p class="note">The run holds no benchmarks.</p>')
-    return "".join(parts)
 
 
 # ============================================================================ loss of dynamics

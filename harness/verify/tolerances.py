@@ -197,6 +197,8 @@ class Tolerances:
     drift: dict[str, float] = field(default_factory=dict)
     openfast_walltime_s: dict[str, float] = field(default_factory=dict)
     openfast_simulated_s: dict[str, float] = field(default_factory=dict)
+    #: Where and when the stored OpenFAST wall times were measured (``[openfast] source``).
+    openfast_source: str | None = None
 
     def case(self, name: str) -> CaseTolerances:
         """The tolerances of case ``name``; a case not in the file has no checks."""
@@ -359,7 +361,17 @@ def parse_tolerances(doc: Mapping[str, Any], path: str = "<tolerances>") -> Tole
                       openfast_walltime_s=_float_table(path, "openfast.walltime_s",
                                                        openfast.get("walltime_s")),
                       openfast_simulated_s=_float_table(path, "openfast.simulated_s",
-                                                        openfast.get("simulated_s")))
+                                                        openfast.get("simulated_s")),
+                      openfast_source=_openfast_source(path, openfast.get("source")))
+
+
+def _openfast_source(path: str, raw: Any) -> str | None:
+    """``[openfast] source``: a non-empty string or absent."""
+    if raw is None:
+        return None
+    if not isinstance(raw, str) or not raw.strip():
+        raise _fail(path, "openfast.source", f"must be a non-empty string, found {raw!r}")
+    return raw.strip()
 
 
 def default_tolerance_path() -> Path:
