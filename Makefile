@@ -13,7 +13,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.kanewt-installed
 
-.PHONY: venv demo test lint nightly bench
+.PHONY: venv demo test lint nightly bench bench-suite
 
 venv: $(STAMP)
 
@@ -46,6 +46,10 @@ lint: venv
 nightly: venv
 	$(BIN)/python -m pytest -m nightly
 
-# Timing benchmarks (pytest-benchmark suite in benchmarks/, JSON with machine info under .benchmarks/).
+# Timing benchmarks: whole runs side by side with OpenFAST on this machine (results in reports/bench/), and the
+# pytest-benchmark suite of benchmarks/ (bench-*.json in reports/bench/).
 bench: venv
 	$(BIN)/kanewt bench
+
+bench-suite: venv
+	$(BIN)/kanewt bench --suite

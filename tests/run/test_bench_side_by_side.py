@@ -131,7 +131,7 @@ def test_a_rosco_case_without_rosco_is_skipped(monkeypatch: pytest.MonkeyPatch, 
 
 
 def test_speedup_only_against_openfast_of_the_same_run() -> None:
-    cases = {c: bc for c, bc in ((bc.name, bc) for bc in bench.resolve_cases(["rated_steady"], tmax=10.0))}
+    cases = {bc.name: bc for bc in bench.resolve_cases(["rated_steady"], tmax=10.0)}
     walls = {("rated_steady", "kane_native"): [2.0, 2.2, 1.8], ("rated_steady", "openfast"): [9.0, 8.0, 10.0]}
     rows = {r["backend"]: r for r in bench._rows(cases, walls)}
     assert rows["kane_native"]["openfast_speedup"] == pytest.approx(9.0 / 2.0, rel=1e-12)
