@@ -50,6 +50,8 @@ def _print_result(doc: dict, path: Path | None, as_json: bool) -> None:
 
     if as_json:
         click.echo(json.dumps(doc, indent=1))
+        if path is not None:
+            _echo_err(f"result: {path}")
         return
     m, la = doc["machine"], doc["load_average"]
     click.echo(f"kanewt bench {doc['created']} (commit {doc['git_commit']}) on {m.get('hostname')}: "

@@ -190,8 +190,9 @@ def _fmt_ratio(r: float | None) -> str:
 
 
 def format_summary(rows: Sequence[BenchRow]) -> str:
-    """Text table: benchmark, median, min, rounds, ratio to the in-run baseline, ratio to OpenFAST."""
-    head = ("benchmark", "median (s)", "min (s)", "rounds", "vs baseline", "vs OpenFAST")
+    """Text table: benchmark, median, min, rounds, ratio to the in-run baseline, ratio to OpenFAST's stored wall
+    time (measured on another machine: an indication, not a comparison; ``kanewt bench`` measures one)."""
+    head = ("benchmark", "median (s)", "min (s)", "rounds", "vs baseline", "vs stored OpenFAST (other machine)")
     body = [(r.name, f"{r.median_s:.4g}", f"{r.min_s:.4g}", str(r.rounds),
              "baseline" if r.baseline else _fmt_ratio(r.baseline_ratio), _fmt_ratio(r.openfast_ratio))
             for r in rows]
