@@ -83,3 +83,16 @@ def test_a_same_machine_run_without_openfast_has_no_ratio(tmp_path: Path, here: 
     assert "OpenFAST did not run this case in that result (no OpenFAST executable found): no ratio" in html
     assert "Stored OpenFAST wall time (not measured here)" in html
     assert '<td class="num">10</td><td class="num">0</td><td>-</td>' in html  # the ratio cell is empty
+
+
+def test_the_stored_figure_source_must_be_text() -> None:
+    import tomllib
+
+    from harness.verify.tolerances import TolerancesError, default_tolerance_path, parse_tolerances
+
+    doc = tomllib.loads(default_tolerance_path().read_text(encoding="utf-8"))
+    doc["openfast"]["source"] = 27
+    with pytest.raises(TolerancesError, match=r"t.toml: openfast.source: must be a non-empty string, found 27"):
+        parse_tolerances(doc, "t.toml")
+    del doc["openfast"]["source"]
+    assert parse_tolerances(doc, "t.toml").openfast_source is None
