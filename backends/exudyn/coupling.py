@@ -1,5 +1,7 @@
-"""Loads applied once per step: aerodynamics (shared BEM, ``harness.physics.aero``) and generator torque (shared
-ServoDyn simple VS law, ``harness.physics.controller.simple_vs``).
+"""Loads applied once per step: aerodynamics (shared BEM, ``harness.physics.aero``, with InflowWind's wind at
+every node at its own position and time) and the generator torque of the simple VS law
+(``harness.physics.controller.simple_vs``; with a Bladed DLL ServoDyn's loose coupling, :mod:`.servo`, owns
+the torque and the blade pitch instead).
 
 Scheme (loose coupling, the state at the start of step n drives the loads held over the step):
 
@@ -37,6 +39,7 @@ from harness.physics.controller.simple_vs import (
     generator_outputs,
     generator_torque_fn,
 )
+from harness.physics.inflow import INFLOW_UNITS, inflow_channels
 from harness.spec.cases import Case
 from harness.spec.model import TurbineSpec
 
@@ -88,7 +91,8 @@ class StepLoads:
             out.load_map = LineToPointMap(out.span_ad, span, dr, out.offsets)
             out.load_dr = dr
             model.blades.add_aero_loads()
-        out.torque_fn = generator_torque_fn(spec, case.vscontrl)
+        # with a Bladed DLL ServoDyn's coupling (backends.exudyn.servo) owns the generator torque
+        out.torque_fn = None if case.control.uses_dll else generator_torque_fn(spec, case.vscontrl)
         if out.torque_fn is not None:
             out.controller = SimpleVSController.from_spec(spec)
         if out.torque_fn is not None and case.dofs["GenDOF"]:
@@ -114,7 +118,7 @@ class StepLoads:
         nb = pos.shape[0]
         node_frames = np.swapaxes(frames.exp_rotations(rot) @ kin.coned[:, None], -1, -2)
         root = np.transpose(kin.coned, (0, 2, 1))
-        pitch = np.full(nb, self.model.init.pitch)
+        pitch = np.full(nb, self.model.init.pitch) if kin.pitch is None else kin.pitch
         return RotorState(positions=pos, velocities=vel, frames=node_frames, pitch=pitch,
                           hub_position=kin.apex, shaft_axis=kin.shaft_axis, rotor_speed=kin.rotor_speed,
                           root_frames=root)
@@ -137,6 +141,7 @@ class StepLoads:
             if self._on_output_grid(t):
                 rec.update({k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS})
                 rec.update(res.node_channels((0,)))
+                rec.update(inflow_channels(self.wind, t))
         if self.torque_fn is not None:
             mbs, p = self.model.mbs, self.model.params
             rate = float(np.ravel(mbs.GetNodeOutput(self.model.node_geaz,
@@ -160,7 +165,7 @@ class StepLoads:
             return {}, {}
         keys = list(next(iter(self.records.values())).keys())
         n_out = 0 if self.aero is None else len(self.aero.out_nodes)
-        units = {**aero_output_units(n_out), **GENERATOR_UNITS}
+        units = {**aero_output_units(n_out), **GENERATOR_UNITS, **INFLOW_UNITS}
         ch: dict[str, np.ndarray] = {}
         rows = []
         for t in times:

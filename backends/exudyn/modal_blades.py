@@ -35,6 +35,9 @@ from backends.exudyn.turbine import (
 )
 from harness.spec.dofs import BLADE_MODE_FLAGS, BLADE_MODES
 
+#: Exudyn's ``ObjectJointGeneric`` ``TorqueLocal`` is ``(T_x, -T_y, -T_z)`` of the torque on marker 0
+ROOT_TORQUE_SIGN = np.array([1.0, -1.0, -1.0])
+
 
 def hub_motion(mbs: Any, hub: int, ov: Any, cur: Any) -> tuple[np.ndarray, np.ndarray, float]:
     """The rotor apex position, the shaft axis (hub body x) and the rotor speed about it, from the hub body."""
@@ -69,6 +72,7 @@ class BladeKinematics:
     rotor_speed: float
     q: np.ndarray | None = None
     omega: np.ndarray | None = None
+    pitch: np.ndarray | None = None
 
 
 @dataclass
@@ -81,6 +85,9 @@ class ModalBlades:
     root_joints: list[Any]
     stiffening: Any
     kind: str = "modal"
+    #: each blade's current pitch (rad): the case's initial ``BlPitch`` unless a ServoDyn drives it
+    #: (:meth:`prescribe_pitch`; updated at every step start by :class:`backends.exudyn.servo.ExudynServo`)
+    pitch: np.ndarray | None = None
     sensors: dict[str, list[Any]] = field(default_factory=dict)
     _force: list[Any] = field(default_factory=list)
     _torque: list[Any] = field(default_factory=list)
@@ -88,6 +95,8 @@ class ModalBlades:
 
     def __post_init__(self) -> None:
         bp = self.model.params.blade
+        if self.pitch is None:
+            self.pitch = np.full(len(self.bodies), self.model.init.pitch)
         z1, z3 = np.zeros((3, 1)), np.zeros((3, 3, 1))
         self._mesh = {
             "span": np.concatenate([[0.0], bp.r_nodes, [bp.flex_length]]),
@@ -124,6 +133,35 @@ class ModalBlades:
             bodies.append(body)
         stiff = blade_stiffening(p.blade, p.spec.rotor.HubRad, model.gravity)
         return cls(model=model, bodies=bodies, extra_ode2=extra, root_joints=joints, stiffening=stiff)
+
+    def prescribe_pitch(self, pitch: Any) -> None:
+        """Drive each blade's rotation about its pitch axis by ``pitch`` (a
+        :class:`backends.exudyn.servo.PrescribedPitch`; before ``Assemble``).
+
+        The root clamp's hub-side frame is the blade frame pitched by the initial ``BlPitch``; its
+        ``offsetUserFunction`` adds the rotation ``-(theta_k(t) - BlPitch)`` about the pitch axis j3 (the last
+        of Exudyn's Tait-Bryan offset angles, applied to the hub-side frame in the index-3 constraints, so the
+        blade frame is ``[i1 i2 i3] Rz(-theta_k(t))`` exactly, ``frames.pitched_rotation``). The pitch rate
+        then enters the blade's velocities and inertia forces through the constraint (ElastoDyn with
+        ``PitchDOF = False`` drops it: a pitch-rate times blade-inertia difference, second order here).
+        """
+        mbs, ref = self.model.mbs, float(self.model.init.pitch)
+        for k, joint in enumerate(self.root_joints):
+            mbs.SetObjectParameter(joint, "offsetUserFunction", pitch.root_offset(k, ref))
+
+    def root_moments(self, pitch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``RootMxc``, ``RootMyc`` (N m) of every blade in the coned frame from the root clamps' torques in the
+        current state: Exudyn's ``TorqueLocal`` is ``(T_x, -T_y, -T_z)`` in the clamp's hub-side frame *with*
+        the pitch offset, i.e. the blade frame pitched by ``pitch`` (measured)."""
+        import exudyn as exu
+
+        mbs = self.model.mbs
+        mxc, myc = np.zeros(len(self.root_joints)), np.zeros(len(self.root_joints))
+        for k, joint in enumerate(self.root_joints):
+            m_j = np.ravel(mbs.GetObjectOutput(joint, exu.OutputVariableType.TorqueLocal)) * ROOT_TORQUE_SIGN
+            m_i = frames.coned_from_pitched(float(pitch[k])) @ m_j
+            mxc[k], myc[k] = m_i[0], m_i[1]
+        return mxc, myc
 
     def add_aero_loads(self) -> None:
         """Loads that carry the aerodynamic resultant to each blade's floating frame (set per step)."""
@@ -200,10 +238,12 @@ class ModalBlades:
         rot = -(q @ dpsi)[..., None] * j1 + (q @ dphi)[..., None] * j2
         omega = w[:, None] - (qd @ dpsi)[..., None] * j1 + (qd @ dphi)[..., None] * j2
         pitched = a
-        coned = a @ frames.coned_from_pitched(self.model.init.pitch).T
+        pitch = np.asarray(self.pitch, dtype=float).copy()
+        coned = a @ np.swapaxes(np.array([frames.coned_from_pitched(float(p)) for p in pitch]), -1, -2)
         apex, xs, speed = hub_motion(mbs, self.model.hub, ov, cur)
         return BladeKinematics(span=span, positions=pos, velocities=vel, rotvec=rot, pitched=pitched,
-                               coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed, q=q, omega=omega)
+                               coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed, q=q, omega=omega,
+                               pitch=pitch)
 
     def load_spans(self) -> tuple[np.ndarray, np.ndarray]:
         """Undeflected spans (BldNodes,) of the load-carrying nodes (ElastoDyn's element centres) and their
@@ -243,15 +283,18 @@ class ModalBlades:
             mbs.SetObjectParameter(self.extra_ode2[k], "forceVector", modal[k].tolist())
 
     # ------------------------------------------------------------------ outputs
-    def channels(self, rows: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-        """OoPDefl/IPDefl and Q_/QD_ of the blade modes at the sensor rows ``rows``."""
+    def channels(self, rows: np.ndarray, pitch: np.ndarray | None = None
+                 ) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+        """OoPDefl/IPDefl and Q_/QD_ of the blade modes at the sensor rows ``rows``; ``pitch`` (rows, B) each
+        blade's pitch (rad) at those times (default: the initial ``BlPitch``)."""
         mbs, p = self.model.mbs, self.model.params
         bp = p.blade
-        pitch = self.model.init.pitch
-        c, s = np.cos(pitch), np.sin(pitch)
+        if pitch is None:
+            pitch = np.full((len(rows), len(self.bodies)), self.model.init.pitch)
         ch: dict[str, np.ndarray] = {}
         units: dict[str, str] = {}
         for k in range(len(self.bodies)):
+            c, s = np.cos(pitch[:, k]), np.sin(pitch[:, k])
             q = mbs.GetSensorStoredData(self.sensors["q"][k])[rows, 1:]
             qd = mbs.GetSensorStoredData(self.sensors["qd"][k])[rows, 1:]
             d1, d2 = q @ bp.phi_tip, q @ bp.psi_tip

@@ -87,9 +87,18 @@ def output_rows(time: np.ndarray, dt_out: float, tmax: float) -> np.ndarray:
     return rows
 
 
-def structure_channels(model: TurbineModel, sens: StructureSensors, rows: np.ndarray
-                       ) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-    """Tower, yaw, drivetrain and load channels (see the module docstring)."""
+def _coned_from_pitched_rows(pitch: np.ndarray) -> np.ndarray:
+    """``Rz(-pitch)`` (t, 3, 3) for a pitch history (rad): pitched-frame to coned-frame components."""
+    c, s = np.cos(pitch), np.sin(pitch)
+    out = np.zeros((pitch.size, 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, s, -s, c, 1.0
+    return out
+
+
+def structure_channels(model: TurbineModel, sens: StructureSensors, rows: np.ndarray,
+                       pitch: np.ndarray | None = None) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """Tower, yaw, drivetrain and load channels (see the module docstring); ``pitch`` (rows, B) each blade's
+    pitch (rad) at the output times (default: the initial ``BlPitch``)."""
     mbs, p = model.mbs, model.params
 
     def get(name: str) -> np.ndarray:
@@ -130,16 +139,20 @@ def structure_channels(model: TurbineModel, sens: StructureSensors, rows: np.nda
     put("LSSGagVxa", geaz_d * rpm, "(rpm)")
     put("GenSpeed", abs(p.gb_ratio) * geaz_d * rpm, "(rpm)")
     put("HSShftV", abs(p.gb_ratio) * geaz_d * rpm, "(rpm)")
+    if pitch is None:
+        pitch = np.full((len(rows), p.spec.rotor.NumBl), model.init.pitch)
     for k in range(p.spec.rotor.NumBl):
-        put(f"BldPitch{k + 1}", np.full_like(geaz, np.rad2deg(model.init.pitch)), "(deg)")
+        put(f"BldPitch{k + 1}", np.rad2deg(pitch[:, k]), "(deg)")
 
     # blade-1 root loads: marker 0 is the hub-side clamp; its axes in pitched-frame (j) components are the
-    # columns of the blade set's root_axes (identity for the modal blades)
+    # columns of the blade set's root_axes (identity for the modal blades). ForceLocal is in that frame as
+    # built (pitched by the initial BlPitch), TorqueLocal in it turned by the pitch drive's offset, i.e. in
+    # the blade frame pitched by the current pitch (both measured, tests/backends/exudyn/test_pitch.py).
     axes = np.asarray(getattr(model.blades, "root_axes", np.eye(3)))
     f_j = (get("root_f") * 1e-3) @ axes.T
     m_j = (get("root_m") * TORQUE_SIGN * 1e-3) @ axes.T
-    c2i = frames.coned_from_pitched(model.init.pitch)
-    f_i, m_i = f_j @ c2i.T, m_j @ c2i.T
+    f_i = f_j @ frames.coned_from_pitched(model.init.pitch).T
+    m_i = np.einsum("tab,tb->ta", _coned_from_pitched_rows(pitch[:, 0]), m_j)
     for axis, col in (("x", 0), ("y", 1), ("z", 2)):
         put(f"RootF{axis}c1", f_i[:, col], "(kN)")
         put(f"RootM{axis}c1", m_i[:, col], "(kN-m)")

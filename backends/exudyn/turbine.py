@@ -268,7 +268,8 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
     n_ground = mbs.AddNode(eii.NodePointGround())
     m_ground_coord = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
     tower, base_joint, m_top = _add_tower(mbs, params, case, init, m_ground, m_ground_coord)
-    nacelle, top_joint, yaw_joint, yaw_spring = _add_nacelle(mbs, params, case, init, geo, m_top, m_ground_coord)
+    nacelle, top_joint, yaw_joint, yaw_spring, bearing_node = _add_nacelle(mbs, params, case, init, geo, m_top,
+                                                                           m_ground_coord)
     hub, shaft_local = _add_hub(mbs, params, case, init, geo, nacelle)
     n_geaz, n_hss, m_hss, drivetrain = _add_drivetrain(mbs, params, case, init, nacelle, hub, shaft_local,
                                                        m_ground_coord)
@@ -277,7 +278,8 @@ def build_turbine(params: TurbineParameters, case: Case, init: InitialState,
                          drivetrain=drivetrain, drivetrain_flexible=bool(case.dofs["DrTrDOF"]), node_geaz=n_geaz,
                          node_hss=n_hss, marker_hss=m_hss, marker_top=m_top,
                          marker_ground_coord=m_ground_coord,
-                         base_joint=base_joint, top_joint=top_joint, gravity=g)
+                         base_joint=base_joint, top_joint=top_joint, gravity=g,
+                         extra={"bearing_node": bearing_node})
     model.blades = blade_factory(model)
     return model
 
@@ -308,9 +310,9 @@ def _add_tower(mbs: Any, params: TurbineParameters, case: Case, init: InitialSta
 
 
 def _add_nacelle(mbs: Any, params: TurbineParameters, case: Case, init: InitialState, geo: Geometry, m_top: Any,
-                 m_ground_coord: Any) -> tuple[Any, Any, Any, Any]:
-    """The nacelle on the yaw bearing; returns the nacelle body, the tower-top clamp, the yaw joint and the
-    yaw spring-damper.
+                 m_ground_coord: Any) -> tuple[Any, Any, Any, Any, Any]:
+    """The nacelle on the yaw bearing; returns the nacelle body, the tower-top clamp, the yaw joint, the
+    yaw spring-damper and the yaw bearing's node (its acceleration is ElastoDyn's ``LinAccEO``).
 
     The bearing is a massless rigid body clamped to the tower-top frame b, so that the yaw angle is a
     relative-rotation coordinate (MarkerBodiesRelativeRotationCoordinate does not accept FFRF bodies)
@@ -344,7 +346,7 @@ def _add_nacelle(mbs: Any, params: TurbineParameters, case: Case, init: InitialS
         markerNumbers=[m_ground_coord, m_yaw], stiffness=yaw.YawSpr if dofs["YawDOF"] else 0.0,
         damping=yaw.YawDamp if dofs["YawDOF"] else 0.0, offset=float(np.deg2rad(yaw.YawNeut)),
         visualization=eii.VObjectConnectorCoordinateSpringDamper(show=False)))
-    return nacelle, top_joint, yaw_joint, yaw_spring
+    return nacelle, top_joint, yaw_joint, yaw_spring, n_brg
 
 
 def _add_hub(mbs: Any, params: TurbineParameters, case: Case, init: InitialState, geo: Geometry, nacelle: Any
