@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from harness.errors import SimulationError
 from harness.physics.controller.avrswap import ServoInputs
 from harness.physics.controller.coupling import LooseServoCoupling
 from harness.physics.controller.pitch import elastodyn_pitch_input
@@ -42,6 +43,9 @@ from harness.physics.controller.servodyn import ServoOutputs
 __all__ = ["PrescribedPitch", "ExudynServo", "servo_inputs", "PITCH_UNITS"]
 
 TWO_PI = 2.0 * math.pi
+#: largest difference (rad) between the DLL's first pitch command and the initial BlPitch (ROSCO returns the
+#: measured pitch at its first call: a float32 round-off)
+PITCH_START_TOL = 1e-6
 #: ServoDyn's channels and ElastoDyn's pitch (``BldPitch{k}`` = ``BlPitchC{k}`` with ``PitchDOF = False``)
 PITCH_UNITS: dict[str, str] = {**SERVO_UNITS, **{f"BldPitch{k}": "(deg)" for k in (1, 2, 3)}}
 
@@ -206,6 +210,13 @@ class ExudynServo:
     def start(self) -> ServoOutputs:
         """t = 0: the DLL's first call with ``y_init``; the blades take its pitch, the generator its torque."""
         self.out_n = self.coupling.start(self._measure(0.0, loads=False))
+        jump = np.abs(np.asarray(self.out_n.bl_pitch_com) - self.model.init.pitch)
+        if np.max(jump) > PITCH_START_TOL:
+            got = ", ".join(f"{math.degrees(a):.6g}" for a in self.out_n.bl_pitch_com)
+            raise SimulationError(
+                f"exudyn: case {self.model.case.name!r}: the controller's first pitch command at t = 0 ({got} deg) "
+                f"differs from the initial BlPitch {math.degrees(self.model.init.pitch):.6g} deg the blades are "
+                "built with; ElastoDyn would start from the command (set [initial] BlPitch to it)")
         self._apply(0.0, self.out_n, None)
         self._keep(0.0, self.out_n)
         return self.out_n
