@@ -7,6 +7,11 @@ Options (``kanewt simulate --backend exudyn --option KEY=VALUE``):
 * ``blades=beam``: blades as geometrically exact beams (:mod:`backends.exudyn.beam_blades`), stiffening
   automatic; ``beam_elements=N`` (default 24) elements per blade;
 * ``spectral_radius=R`` (generalized-alpha rho_inf, default 0.9).
+
+Cases with a Bladed DLL (``VSContrl = 5`` / ``PCMode = 5``, e.g. ROSCO) run ServoDyn in OpenFAST's loose
+coupling with the blade pitch prescribed per blade (:mod:`backends.exudyn.servo`; modal blades only); the
+other cases keep the simple VS torque of :mod:`backends.exudyn.coupling` (computed at the step start, held)
+and the initial pitch.
 """
 
 from __future__ import annotations
