@@ -231,7 +231,8 @@ class ExudynServo:
     def pre_step(self, t_n: float) -> None:
         """At the start of the step from ``t_n``: record ``y_n``, call ServoDyn at ``t_n+1``, set the step's
         interpolated commands."""
-        assert self.out_n is not None, "ExudynServo.start() first"
+        if self.out_n is None:
+            raise RuntimeError("ExudynServo.pre_step() needs start() first")
         self.coupling.record(self._measure(t_n, loads=True))
         out_next = self.coupling.step()
         self._apply(t_n, self.out_n, out_next)
