@@ -48,3 +48,22 @@ def rotor_aero_from_spec(spec: TurbineSpec, case: Case | None = None) -> RotorAe
 
 def wind_from_case(case: Case, spec: TurbineSpec) -> WindField:
     """The case's InflowWind field (``[wind]``: steady ``WindType = 1``, uniform file 2, TurbSim full field 3).
+
+    The reference height is ``Wind.reference_height(spec)`` (RefHt / RefHt_Uni: the case's ``ref_height``,
+    by default the turbine's hub height; a TurbSim file's is its own ``z_hub``). A TurbSim grid must cover the
+    rotor disk (radius ``TipRad`` about the hub height, :meth:`TurbSimField.check_covers`) over the whole record
+    ``sim.tmax``: InflowWind stops with a fatal error at the first point outside it, so kanewt refuses the
+    file before the run.
+
+    Raises:
+        WindFileError: (a :class:`~harness.errors.KanewtError`) the wind file is unreadable, malformed or does not
+            cover the rotor; the message names the file.
+        WindInputError: a bad wind parameter.
+    """
+    w = case.wind
+    field = wind_field_from_case(w.type, file=w.path, speed=w.speed, shear_exp=w.shear_exp,
+                                 ref_height=w.reference_height(spec) or spec.hub_height, ref_length=w.ref_length,
+                                 propagation_dir_deg=w.direction_deg, base_dir=case.base_dir)
+    if isinstance(field, TurbSimField):
+        field.check_covers(spec.rotor.TipRad, spec.hub_height, tmax=case.sim.tmax)
+    return field
