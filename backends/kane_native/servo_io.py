@@ -25,7 +25,7 @@ from backends.kane_native.model import KaneModel, Kinematics
 from harness.physics.controller.avrswap import ServoInputs
 from harness.spec.dofs import I_DRTR, I_GEAZ, I_YAW, NB
 
-__all__ = ["servo_inputs"]
+__all__ = ["servo_inputs", "servo_inputs_at"]
 
 TWO_PI = 2.0 * math.pi
 KILO = 1e3
@@ -37,7 +37,12 @@ def servo_inputs(model: KaneModel, kin: Kinematics, hub_wind: np.ndarray,
     at the moving hub (inertial IEC frame); ``structure`` (ElastoDyn's output channels at that state,
     :func:`~backends.kane_native.outputs.structural_outputs`) gives the load- and acceleration-dependent
     inputs, which stay 0 without it."""
-    q, u = kin.q, kin.u
+    return servo_inputs_at(model, kin.q, kin.u, hub_wind, structure)
+
+
+def servo_inputs_at(model: KaneModel, q: np.ndarray, u: np.ndarray, hub_wind: np.ndarray,
+                    structure: Mapping[str, float] | None) -> ServoInputs:
+    """:func:`servo_inputs` from the state ``(q, u)`` itself (with the blade pitch ``model.pitch``)."""
     yaw = float(q[I_YAW])
     values: dict[str, object] = {
         "bl_pitch": tuple(float(p) for p in model.pitch), "hss_spd": abs(model.gbr) * float(u[I_GEAZ]),

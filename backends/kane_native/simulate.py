@@ -36,12 +36,14 @@ from pathlib import Path
 
 import numpy as np
 
+from backends.kane_native.checks import check_state as _check
+from backends.kane_native.compiled import compiled_step_loop
 from backends.kane_native.coupled import AeroElasticLoads
 from backends.kane_native.fast import FastKane
 from backends.kane_native.model import KaneModel, Kinematics, Loads
 from backends.kane_native.outputs import STRUCTURAL_UNITS, structural_outputs
 from backends.kane_native.servo_io import servo_inputs
-from harness.errors import CaseError, SimulationError
+from harness.errors import CaseError
 from harness.physics.aero.rotor import RotorResult
 from harness.physics.controller.avrswap import ServoInputs
 from harness.physics.controller.coupling import LooseServoCoupling
@@ -49,16 +51,18 @@ from harness.physics.controller.from_case import servodyn_session
 from harness.physics.controller.servo import SERVO_UNITS, ServoDyn, servo_channels
 from harness.physics.controller.servodyn import ServoOutputs
 from harness.physics.initial import initial_state, wrap_azimuth
-from harness.physics.integrate import ABM4, first_nonfinite_channel, integrate_adaptive
+from harness.physics.integrate import ABM4, integrate_adaptive
 from harness.physics.structure import TurbineParameters, turbine_parameters
 from harness.results import Result
 from harness.spec.cases import Case
-from harness.spec.dofs import DOF_NAMES, I_BLADE0, I_DRTR, I_GEAZ, I_TFA1, I_TSS1, NDOF, dofs_from_flags
+from harness.spec.dofs import I_DRTR, I_GEAZ, NDOF, dofs_from_flags
 from harness.spec.model import TurbineSpec
 
 LoadFn = Callable[[float, np.ndarray, np.ndarray, Kinematics], Loads]
 Rhs = Callable[[float, np.ndarray], np.ndarray]
 COUPLINGS = ("loose", "monolithic")
+#: The implementations of the loose-coupling step loop: compiled kernels (default) or the numpy reference
+KERNELS = ("compiled", "python")
 
 
 @dataclass
@@ -104,17 +108,6 @@ def with_servo(aero: Loads, out: ServoOutputs) -> Loads:
     """ElastoDyn's inputs: AeroDyn's blade loads ``aero`` and ServoDyn's generator torque and yaw moment."""
     return Loads(blade_force=aero.blade_force, blade_moment=aero.blade_moment, nacelle_force=aero.nacelle_force,
                  nacelle_moment=aero.nacelle_moment, gen_torque=out.gen_trq or 0.0, yaw_moment=out.yaw_mom)
-
-
-def _check(x: np.ndarray, n: int, t: float) -> None:
-    name = first_nonfinite_channel(x, DOF_NAMES)
-    if name is not None:
-        raise SimulationError(
-            f"kane_native: the state became non-finite ({name}) at step {n}, t = {t:.4f} s; the model is "
-            "singular or unstable for this spec/case (check stiffness and masses, or reduce sim.dt)")
-    if np.max(np.abs(x[:NDOF][[I_TFA1, I_TSS1]])) > 100.0 or np.max(np.abs(x[I_BLADE0:NDOF])) > 200.0:
-        raise SimulationError(f"kane_native: deflections exceed 100 m at step {n}, t = {t:.4f} s; "
-                              "the simulation is unstable (reduce sim.dt or check the spec)")
 
 
 @dataclass
@@ -261,8 +254,13 @@ def _step_loop(mods: CoupledModules, x0: np.ndarray, case: Case, coupling: str,
 
 def simulate(spec: TurbineSpec, case: Case, progress: Callable[[float, float], None] | None = None,
              coupling: str = "loose", axial_shortening: bool = True, setup: Setup | None = None,
-             output_dir: str | Path | None = None, output_stem: str | None = None) -> Result:
+             output_dir: str | Path | None = None, output_stem: str | None = None, kernel: str = "compiled"
+             ) -> Result:
     """Run ``case`` with ElastoDyn's ABM4 at ``case.sim.dt``; outputs every ``dt_out`` (module docstring).
+
+    ``kernel = "compiled"`` runs the loose coupling's step loop on compiled kernels
+    (:mod:`backends.kane_native.compiled`, equal to the Python path to rounding); ``"python"`` the numpy path
+    of this module (the monolithic coupling always takes it).
 
     ``output_dir``/``output_stem``: where a controller DLL's files go (``<output_dir>/<output_stem>.RO.dbg``
     for ROSCO; :func:`harness.physics.controller.from_case.servodyn_session`); without ``output_dir`` they are
@@ -270,6 +268,8 @@ def simulate(spec: TurbineSpec, case: Case, progress: Callable[[float, float], N
     """
     if coupling not in COUPLINGS:
         raise CaseError(f"coupling must be 'loose' or 'monolithic', found {coupling!r}")
+    if kernel not in KERNELS:
+        raise CaseError(f"kernel must be 'compiled' or 'python', found {kernel!r}")
     if coupling == "monolithic" and case.control.uses_dll:
         raise CaseError(f"case {case.name}: coupling = 'monolithic' re-evaluates ServoDyn at every right-hand "
                         "side, but ServoDyn calls a controller DLL once per step; use coupling = 'loose'")
@@ -277,15 +277,17 @@ def simulate(spec: TurbineSpec, case: Case, progress: Callable[[float, float], N
     aero = AeroElasticLoads(setup.model, spec, case) if case.aero_enabled else None
     with servodyn_session(spec, case, output_dir=output_dir, stem=output_stem) as servo:
         mods = CoupledModules(setup.model, aero, servo)
-        times, rows = _step_loop(mods, setup.x0, case, coupling, progress)
-    names = list(rows[0])
-    data = np.array([[r[nm] for nm in names] for r in rows])
+        if kernel == "compiled" and coupling == "loose":
+            times, channels = compiled_step_loop(mods, setup.x0, case, progress)
+        else:
+            times_list, rows = _step_loop(mods, setup.x0, case, coupling, progress)
+            times, channels = np.array(times_list), {nm: np.array([r[nm] for r in rows]) for nm in rows[0]}
     meta = {"integrator": f"ABM4 dt={case.sim.dt}", "coupling": coupling, "dofs": setup.model.dofs,
+            "kernel": kernel if coupling == "loose" else "python",
             "servodyn": f"VSContrl = {case.control.VSContrl}, PCMode = {case.control.PCMode}"
                         + (f", DLL {case.control.dll}" if case.control.uses_dll else ""),
             "controller_files": [str(p) for p in servo.output_files]}
-    return Result(np.array(times), {nm: data[:, k] for k, nm in enumerate(names)},
-                  {nm: mods.units.get(nm, "(-)") for nm in names}, meta)
+    return Result(times, channels, {nm: mods.units.get(nm, "(-)") for nm in channels}, meta)
 
 
 def simulate_adaptive(spec: TurbineSpec, case: Case, rtol: float = 1e-10, atol: float = 1e-12

@@ -1,0 +1,184 @@
+"""kane_native's loose-coupling step loop on compiled kernels (``kernel = "compiled"``, the default; issue 16).
+
+The same sequence as :func:`backends.kane_native.simulate._step_loop` (OpenFAST v5.0.0 ``FAST_Solver.f90``
+``FAST_SolverStep``; see :mod:`backends.kane_native.simulate`), with every per-step array operation in numba:
+
+1. ServoDyn at ``t_n+1`` (:class:`harness.physics.controller.coupling.LooseServoCoupling`, Python: the simple
+   laws and the Bladed DLL through ctypes);
+2. :func:`backends.kane_native.compiled_step.abm4_step`: ElastoDyn's ABM4 (RK4 for n <= 2) with ServoDyn's
+   commands interpolated and AeroDyn's loads extrapolated over the step, the azimuth wrap and the checks;
+3. the time level at ``t_n+1``: :func:`backends.kane_native.compiled_motion.node_motion` (kinematics and
+   AeroDyn's node motion), InflowWind at the nodes (:meth:`WindField.velocity`, one vectorised call),
+   :func:`harness.physics.aero.rotor_kernel.rotor_loads` (BEM of all nodes and the Line2-to-Point load
+   mapping) and :func:`backends.kane_native.compiled_step.level_udot` (ElastoDyn's ``du/dt`` with the loads);
+   ServoDyn's input history from the state (and, with a DLL, ElastoDyn's output channels).
+
+Output rows are gathered into preallocated arrays (:class:`backends.kane_native.compiled_rows.RowStore`) and
+turned into channels after the loop. The numbers equal the Python path's to rounding (the kernels sum some
+terms in another order; tests/backends/kane_native/test_compiled_step.py holds whole runs equal to 1e-10).
+A failing kernel (a singular mass matrix, a non-finite node, a BEM that leaves its polar) hands the level to
+the Python path, which raises the error that names what failed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from backends.kane_native import fast_layout as lay
+from backends.kane_native.checks import check_state
+from backends.kane_native.compiled_motion import node_motion
+from backends.kane_native.compiled_rows import RowStore
+from backends.kane_native.compiled_step import abm4_step, level_udot
+from backends.kane_native.servo_io import servo_inputs_at
+from harness.errors import SimulationError
+from harness.physics.aero import kernel as bem_rows
+from harness.physics.aero.rotor_kernel import OK, RotorKernelData, rotor_loads
+from harness.physics.controller.avrswap import ServoInputs
+from harness.physics.controller.coupling import LooseServoCoupling
+from harness.physics.controller.servodyn import ServoOutputs
+from harness.spec.cases import Case
+from harness.spec.dofs import NB, NDOF
+
+__all__ = ["CompiledLevels", "compiled_step_loop"]
+
+
+class CompiledLevels:
+    """The packed constants and preallocated arrays of one run; :meth:`level` evaluates a time level.
+
+    ``mods`` is the run's :class:`backends.kane_native.simulate.CoupledModules` (its model, FastKane, AeroDyn and
+    ServoDyn); the arrays of the current level (``bf``, ``bm`` ElastoDyn's blade loads per unit length, ``f`` the
+    derivative ``(u, du/dt)``) and of the AeroDyn evaluation are overwritten by every call.
+    """
+
+    def __init__(self, mods) -> None:  # noqa: ANN001 - CoupledModules (import cycle with simulate)
+        self.mods = mods
+        fast, model, aero = mods.fast, mods.model, mods.aero
+        self.struct = (fast._sc, fast._bl, fast._tw, fast._kc, fast.active)
+        m, b = model.n_bn, NB
+        self.bf, self.bm = np.zeros((b, m, 3)), np.zeros((b, m, 3))
+        self.ext = np.zeros(lay.N_EXT)
+        self.has_aero = aero is not None
+        if aero is None:
+            return
+        self.ext[lay.E_HAS_BF] = self.ext[lay.E_HAS_BM] = 1.0
+        n = aero.span_ad.size
+        c = np.ascontiguousarray
+        self.motion = (fast._sc, fast._bl, fast._tw, float(model.hub_rad), c(aero.span_mesh), c(aero.phi_m),
+                       c(aero.psi_m), c(aero.dphi_m), c(aero.dpsi_m), c(aero.axred_m), c(aero.motion.matrix),
+                       c(aero.motion.arm_matrices))
+        self.pos, self.vel = np.empty((b, n, 3)), np.empty((b, n, 3))
+        self.frames, self.root = np.empty((b, n, 3, 3)), np.empty((b, 3, 3))
+        self.hub, self.xs, self.p_struct = np.empty(3), np.empty(3), np.empty((b, m, 3))
+        self.rotor_data = RotorKernelData.pack(aero.aero, aero.load_map).args()
+        self.warm_phi, self.warm_valid = np.zeros(b * n), np.zeros(b * n)
+        self.bem_out, self.node_out = np.empty((bem_rows.N_OUT_ROWS, b * n)), np.empty((4, b * n))
+        self.rotor_out = np.empty(5 + b)
+        self.force, self.moment = np.empty((b, n, 3)), np.empty((b, n, 3))
+        self.f_struct, self.m_struct = np.empty((b, m, 3)), np.empty((b, m, 3))
+        self.inflow = np.empty((b, n, 3))
+        self.omega = 0.0
+
+    def _aero(self, t: float, x: np.ndarray, pitch: np.ndarray) -> None:
+        """Node motion, wind and AeroDyn's loads at ``(t, x)`` into the level's arrays."""
+        q, u = x[:NDOF], x[NDOF:]
+        self.omega = node_motion(q, u, pitch, *self.motion, self.pos, self.vel, self.frames, self.root, self.hub,
+                                 self.xs, self.p_struct)
+        self.inflow = self.mods.aero.wind.velocity(t, self.pos)
+        status = rotor_loads(self.pos, self.vel, self.frames, self.root, pitch, self.hub, self.xs, self.omega,
+                             self.inflow, self.p_struct, self.warm_phi, self.warm_valid, *self.rotor_data,
+                             self.bem_out, self.node_out, self.rotor_out, self.force, self.moment, self.f_struct,
+                             self.m_struct)
+        if status != OK:       # the numpy path names the node and the reason
+            self.mods.model.pitch = pitch
+            self.mods.aero.evaluate(t, q, u, self.mods.fast.kinematics(q, u))
+            raise SimulationError(f"kane_native: AeroDyn's compiled evaluation failed at t = {t:.4f} s "
+                                  f"(status {status}) where the numpy path did not")
+        # IEC (x, y, z) -> ElastoDyn (x, z, -y)
+        self.bf[..., 0], self.bf[..., 1], self.bf[..., 2] = self.f_struct[..., 0], self.f_struct[..., 2], \
+            -self.f_struct[..., 1]
+        self.bm[..., 0], self.bm[..., 1], self.bm[..., 2] = self.m_struct[..., 0], self.m_struct[..., 2], \
+            -self.m_struct[..., 1]
+
+    def level(self, t: float, x: np.ndarray, out: ServoOutputs) -> np.ndarray:
+        """ElastoDyn's derivative ``(u, du/dt)`` at ``t`` with ServoDyn's outputs ``out`` and AeroDyn's loads
+        (the level's arrays are updated; ``model.pitch`` is set to ``out``'s pitch as the Python path does)."""
+        pitch = np.ascontiguousarray(out.bl_pitch_com, dtype=float)
+        self.mods.model.pitch = pitch
+        if self.has_aero:
+            self._aero(t, x, pitch)
+        self.ext[lay.E_GEN] = out.gen_trq or 0.0
+        self.ext[lay.E_YAW] = 0.0 if out.yaw_mom is None else out.yaw_mom
+        self.ext[lay.E_HAS_YAW] = 0.0 if out.yaw_mom is None else 1.0
+        f, status = level_udot(x, pitch, self.bf, self.bm, self.ext, *self.struct)
+        if status != 0:
+            self.mods.fast._not_spd(x[:NDOF])
+        return f
+
+    def hub_wind(self, t: float) -> np.ndarray:
+        """InflowWind at the moving hub (the apex of the last :meth:`level`), zero without aerodynamics."""
+        return self.mods.aero.wind.velocity(t, self.hub) if self.has_aero else np.zeros(3)
+
+    def loads_snapshot(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the level's blade loads ``(bf, bm)`` (ElastoDyn basis, per unit length)."""
+        return self.bf.copy(), self.bm.copy()
+
+
+def _servo_row(out: ServoOutputs) -> np.ndarray:
+    """ServoDyn's commands as the stepping kernel reads them: pitch per blade, ``GenTrq`` and ``YawMom``."""
+    row = np.empty(NB + 2)
+    row[:NB] = out.bl_pitch_com
+    row[NB] = out.gen_trq or 0.0
+    row[NB + 1] = 0.0 if out.yaw_mom is None else out.yaw_mom
+    return row
+
+
+def _raise_step(mods, status: int, x: np.ndarray, n: int, t: float) -> None:  # noqa: ANN001 - CoupledModules
+    """The error of the Python path for a failed step (``status`` of :func:`abm4_step`)."""
+    if status == 1:
+        mods.fast._not_spd(x[:NDOF])
+    check_state(x, n, t)
+    raise SimulationError(f"kane_native: the compiled step failed at step {n}, t = {t:.4f} s (status {status})")
+
+
+def _measure(levels: CompiledLevels, t: float, x: np.ndarray, f: np.ndarray, out: ServoOutputs,
+             store: RowStore) -> ServoInputs:
+    """ServoDyn's inputs at the level (with a DLL: ElastoDyn's load channels from the compiled outputs)."""
+    mods = levels.mods
+    channels = store.structure_now(x, f, levels.bf, levels.bm, out) if mods.servo.uses_dll else None
+    return servo_inputs_at(mods.model, x[:NDOF], x[NDOF:], levels.hub_wind(t), channels)
+
+
+def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - CoupledModules
+                       progress: Callable[[float, float], None] | None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Run ``case`` from ``x0`` in the loose coupling; the output times and the channels every ``dt_out``."""
+    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    levels = CompiledLevels(mods)
+    store = RowStore(mods, levels, n_steps // every + 1)
+    x = np.ascontiguousarray(x0, dtype=float).copy()
+    cpl = LooseServoCoupling(mods.servo)
+    out = cpl.start(mods.initial_measure(x[:NDOF], x[NDOF:]))
+    f = levels.level(0.0, x, out)
+    cpl.record(_measure(levels, 0.0, x, f, out, store))
+    bf_prev, bm_prev = levels.loads_snapshot()
+    hist = np.zeros((4, 2 * NDOF))
+    for n in range(n_steps + 1):
+        t = n * dt
+        if n % every == 0:
+            store.add(t, x, f, out)
+            if progress is not None:
+                progress(t, case.sim.tmax)
+        if n == n_steps:
+            break
+        out_next = cpl.step()
+        servo = np.stack([_servo_row(out), _servo_row(out_next)])
+        x, status = abm4_step(n, t, dt, x, f, hist, servo, levels.bf, levels.bm, bf_prev, bm_prev, levels.ext,
+                              *levels.struct)
+        if status != 0:
+            _raise_step(mods, status, x, n + 1, t + dt)
+        bf_prev, bm_prev = levels.loads_snapshot()
+        out = out_next
+        f = levels.level(t + dt, x, out)
+        cpl.record(_measure(levels, t + dt, x, f, out, store))
+    return store.times(), store.channels()

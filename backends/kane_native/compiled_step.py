@@ -1,0 +1,121 @@
+"""ElastoDyn's ABM4 step of kane_native's loose coupling in one compiled call (numba): the predictor-corrector
+(RK4 for ``n <= 2``) of :class:`harness.physics.integrate.ABM4` with the right-hand side of
+:meth:`backends.kane_native.simulate.CoupledModules.loose_rhs`, then the azimuth wrap and the state checks.
+
+At a stage time ``t_n + s DT`` (ElastoDyn's ``ED_Input_ExtrapInterp``; OpenFAST v5.0.0 ``FAST_Solver.f90``):
+ServoDyn's commands are *interpolated* between ``out_n`` and ``out_n+1`` with ``s`` clipped to [0, 1] -- the
+pitch per blade through ``Angles_ExtrapInterp1`` (``NWTC_Num.f90``), ``GenTrq`` and ``YawMom`` linearly --
+and AeroDyn's blade loads *extrapolated* linearly, ``F = F_n + s (F_n - F_n-1)``. The history of
+derivatives ``f_n, f_n-1, f_n-2, f_n-3`` lives in a (4, 2 NDOF) array the caller keeps (row 0 the newest).
+
+``status`` (second return value): 0, 1 the mass matrix is not positive definite (at some stage), 2 the state
+is not finite, 3 the deflections exceed 100 m (tower) or 200 m (blades); the caller raises the matching error
+of the Python path (:func:`backends.kane_native.simulate._check`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from backends.kane_native import fast_layout as lay
+from backends.kane_native.fast_assembly import rhs
+from harness.spec.dofs import I_BLADE0, I_DRTR, I_GEAZ, I_TFA1, I_TSS1, NB, NDOF
+
+__all__ = ["abm4_step", "level_udot"]
+
+TWO_PI = 2.0 * math.pi
+_EQUAL_TOL = 50.0 * float(np.finfo(np.float64).eps)
+
+
+@njit(cache=True)
+def _equal(a: float, b: float) -> bool:
+    """``EqualRealNos`` (:func:`harness.physics.controller.pitch.equal_real_nos`)."""
+    return abs(a - b) <= max(abs(a + b), 1.0) * _EQUAL_TOL
+
+
+@njit(cache=True)
+def _angle_interp(a_n: float, a_next: float, s: float) -> float:
+    """``Angles_ExtrapInterp1`` through ``(1, a_next)`` and ``(0, a_n)`` at ``s``
+    (:func:`harness.physics.controller.pitch.elastodyn_pitch_input`)."""
+    if a_next == a_n:
+        return a_next
+    new = a_n + int((a_next - a_n) / TWO_PI) * TWO_PI
+    for _ in range(10):
+        delta = a_next - new
+        if abs(delta) <= math.pi or _equal(a_next, new):
+            break
+        new += math.copysign(TWO_PI, delta)
+    return a_next + (new - a_next) * (s - 1.0) / (0.0 - 1.0)
+
+
+@njit(cache=True)
+def _stage_rhs(tt, xx, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, sc, bl, tw, kc, active):
+    """``dx/dt`` (2 NDOF,) at stage time ``tt`` and state ``xx`` and the mass-matrix status.
+
+    ``servo`` (2, 3 + 2): rows ``out_n``, ``out_n+1`` with the pitch per blade, ``GenTrq`` and ``YawMom``;
+    ``ext0`` the loads' flags (:mod:`.fast_layout` ``E_*``)."""
+    s = (tt - t0) / dt
+    sc_ = min(max(s, 0.0), 1.0)
+    pitch = np.empty(NB)
+    for k in range(NB):
+        pitch[k] = _angle_interp(servo[0, k], servo[1, k], sc_)
+    ext = ext0.copy()
+    ext[lay.E_GEN] = servo[0, NB] + sc_ * (servo[1, NB] - servo[0, NB])
+    ext[lay.E_YAW] = servo[0, NB + 1] + sc_ * (servo[1, NB + 1] - servo[0, NB + 1])
+    bf = bf_cur + s * (bf_cur - bf_prev)
+    bm = bm_cur + s * (bm_cur - bm_prev)
+    udot, status = rhs(xx[:NDOF].copy(), xx[NDOF:].copy(), pitch, sc, bl, tw, kc, bf, bm, ext, active)
+    out = np.empty(2 * NDOF)
+    out[:NDOF] = xx[NDOF:]
+    out[NDOF:] = udot
+    return out, status
+
+
+@njit(cache=True)
+def abm4_step(n, t, dt, x, f_n, hist, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, sc, bl, tw, kc, active):
+    """``x_n+1`` from ``x_n`` (module docstring) and the status; ``f_n`` (2 NDOF,) the derivative at ``t_n``,
+    pushed onto ``hist`` (4, 2 NDOF) first. Then the azimuth wrap (``ED_UpdateStates``) and the checks."""
+    for r in range(3, 0, -1):
+        hist[r] = hist[r - 1]
+    hist[0] = f_n
+    h = dt
+    a = (sc, bl, tw, kc, active)
+    status = 0
+    if n <= 2:
+        k1 = f_n
+        k2, s2 = _stage_rhs(t + 0.5 * h, x + 0.5 * h * k1, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        k3, s3 = _stage_rhs(t + 0.5 * h, x + 0.5 * h * k2, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        k4, s4 = _stage_rhs(t + h, x + h * k3, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        status = max(s2, s3, s4)
+        x_new = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    else:
+        f0, f1, f2, f3 = hist[0], hist[1], hist[2], hist[3]
+        xp = x + (h / 24.0) * (55.0 * f0 - 59.0 * f1 + 37.0 * f2 - 9.0 * f3)
+        fp, status = _stage_rhs(t + h, xp, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        x_new = x + (h / 24.0) * (9.0 * fp + 19.0 * f0 - 5.0 * f1 + f2)
+    if status != 0:
+        return x_new, 1
+    if x_new[I_GEAZ] + x_new[I_DRTR] >= TWO_PI:
+        x_new[I_GEAZ] = x_new[I_GEAZ] - TWO_PI
+    for i in range(2 * NDOF):
+        if not math.isfinite(x_new[i]):
+            return x_new, 2
+    if max(abs(x_new[I_TFA1]), abs(x_new[I_TSS1])) > 100.0:
+        return x_new, 3
+    for i in range(I_BLADE0, NDOF):
+        if abs(x_new[i]) > 200.0:
+            return x_new, 3
+    return x_new, 0
+
+
+@njit(cache=True)
+def level_udot(x, pitch, bf, bm, ext, sc, bl, tw, kc, active):
+    """``(f, status)``: ``f = (u, du/dt)`` (2 NDOF,) at a time level with ElastoDyn's inputs there."""
+    udot, status = rhs(x[:NDOF].copy(), x[NDOF:].copy(), pitch, sc, bl, tw, kc, bf, bm, ext, active)
+    out = np.empty(2 * NDOF)
+    out[:NDOF] = x[NDOF:]
+    out[NDOF:] = udot
+    return out, status
