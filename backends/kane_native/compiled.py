@@ -3,12 +3,13 @@
 The same sequence as :func:`backends.kane_native.simulate._step_loop` (OpenFAST v5.0.0 ``FAST_Solver.f90``
 ``FAST_SolverStep``; see :mod:`backends.kane_native.simulate`), with every per-step array operation in numba:
 
-1. ServoDyn at ``t_n+1`` (:class:`harness.physics.controller.coupling.LooseServoCoupling`, Python: the simple
-   laws and the Bladed DLL through ctypes);
+1. ServoDyn at ``t_n+1`` (:mod:`backends.kane_native.servo_loop`: the simple laws on floats, or the Bladed DLL
+   through :class:`harness.physics.controller.coupling.LooseServoCoupling` and ctypes);
 2. :func:`backends.kane_native.compiled_step.abm4_step`: ElastoDyn's ABM4 (RK4 for n <= 2) with ServoDyn's
    commands interpolated and AeroDyn's loads extrapolated over the step, the azimuth wrap and the checks;
 3. the time level at ``t_n+1``: :func:`backends.kane_native.compiled_motion.node_motion` (kinematics and
-   AeroDyn's node motion), InflowWind at the nodes (:meth:`WindField.velocity`, one vectorised call),
+   AeroDyn's node motion), InflowWind at the nodes (steady and uniform fields compiled,
+   :func:`harness.physics.inflow.uniform_kernel.uniform_velocity`; TurbSim through :meth:`WindField.velocity`),
    :func:`harness.physics.aero.rotor_kernel.rotor_loads` (BEM of all nodes and the Line2-to-Point load
    mapping) and :func:`backends.kane_native.compiled_step.level_udot` (ElastoDyn's ``du/dt`` with the loads);
    ServoDyn's input history from the state (and, with a DLL, ElastoDyn's output channels).
@@ -32,12 +33,12 @@ from backends.kane_native.compiled_motion import node_motion
 from backends.kane_native.compiled_rows import RowStore
 from backends.kane_native.compiled_step import abm4_step, level_udot
 from backends.kane_native.servo_io import servo_inputs_at
+from backends.kane_native.servo_loop import R_GEN, R_YAW, DllServoLoop, SimpleServoLoop
 from harness.errors import SimulationError
 from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.rotor_kernel import OK, RotorKernelData, rotor_loads
 from harness.physics.controller.avrswap import ServoInputs
-from harness.physics.controller.coupling import LooseServoCoupling
-from harness.physics.controller.servodyn import ServoOutputs
+from harness.physics.inflow.uniform_kernel import uniform_constants, uniform_velocity
 from harness.spec.cases import Case
 from harness.spec.dofs import NB, NDOF
 
@@ -74,18 +75,23 @@ class CompiledLevels:
         self.rotor_data = RotorKernelData.pack(aero.aero, aero.load_map).args()
         self.warm_phi, self.warm_valid = np.zeros(b * n), np.zeros(b * n)
         self.bem_out, self.node_out = np.empty((bem_rows.N_OUT_ROWS, b * n)), np.empty((4, b * n))
-        self.rotor_out = np.empty(5 + b)
+        self.rotor_out = np.empty(11 + b)
         self.force, self.moment = np.empty((b, n, 3)), np.empty((b, n, 3))
         self.f_struct, self.m_struct = np.empty((b, m, 3)), np.empty((b, m, 3))
         self.inflow = np.empty((b, n, 3))
         self.omega = 0.0
+        self.wind = aero.wind
+        self.uniform = uniform_constants(aero.wind)
 
     def _aero(self, t: float, x: np.ndarray, pitch: np.ndarray) -> None:
         """Node motion, wind and AeroDyn's loads at ``(t, x)`` into the level's arrays."""
         q, u = x[:NDOF], x[NDOF:]
         self.omega = node_motion(q, u, pitch, *self.motion, self.pos, self.vel, self.frames, self.root, self.hub,
                                  self.xs, self.p_struct)
-        self.inflow = self.mods.aero.wind.velocity(t, self.pos)
+        if self.uniform is None:
+            self.inflow = self.wind.velocity(t, self.pos)
+        else:
+            uniform_velocity(self.wind.record_at(t), *self.uniform, self.pos, self.inflow)
         status = rotor_loads(self.pos, self.vel, self.frames, self.root, pitch, self.hub, self.xs, self.omega,
                              self.inflow, self.p_struct, self.warm_phi, self.warm_valid, *self.rotor_data,
                              self.bem_out, self.node_out, self.rotor_out, self.force, self.moment, self.f_struct,
@@ -101,16 +107,15 @@ class CompiledLevels:
         self.bm[..., 0], self.bm[..., 1], self.bm[..., 2] = self.m_struct[..., 0], self.m_struct[..., 2], \
             -self.m_struct[..., 1]
 
-    def level(self, t: float, x: np.ndarray, out: ServoOutputs) -> np.ndarray:
-        """ElastoDyn's derivative ``(u, du/dt)`` at ``t`` with ServoDyn's outputs ``out`` and AeroDyn's loads
-        (the level's arrays are updated; ``model.pitch`` is set to ``out``'s pitch as the Python path does)."""
-        pitch = np.ascontiguousarray(out.bl_pitch_com, dtype=float)
-        self.mods.model.pitch = pitch
+    def level(self, t: float, x: np.ndarray, servo: np.ndarray) -> np.ndarray:
+        """ElastoDyn's derivative ``(u, du/dt)`` at ``t`` with ServoDyn's outputs ``servo`` (a row of
+        :mod:`.servo_loop`) and AeroDyn's loads (the level's arrays are updated)."""
+        pitch = servo[:NB].copy()
         if self.has_aero:
             self._aero(t, x, pitch)
-        self.ext[lay.E_GEN] = out.gen_trq or 0.0
-        self.ext[lay.E_YAW] = 0.0 if out.yaw_mom is None else out.yaw_mom
-        self.ext[lay.E_HAS_YAW] = 0.0 if out.yaw_mom is None else 1.0
+        self.ext[lay.E_GEN] = servo[R_GEN]
+        self.ext[lay.E_YAW] = servo[R_YAW]
+        self.ext[lay.E_HAS_YAW] = 1.0
         f, status = level_udot(x, pitch, self.bf, self.bm, self.ext, *self.struct)
         if status != 0:
             self.mods.fast._not_spd(x[:NDOF])
@@ -118,20 +123,8 @@ class CompiledLevels:
 
     def hub_wind(self, t: float) -> np.ndarray:
         """InflowWind at the moving hub (the apex of the last :meth:`level`), zero without aerodynamics."""
-        return self.mods.aero.wind.velocity(t, self.hub) if self.has_aero else np.zeros(3)
+        return self.wind.velocity(t, self.hub) if self.has_aero else np.zeros(3)
 
-    def loads_snapshot(self) -> tuple[np.ndarray, np.ndarray]:
-        """Copies of the level's blade loads ``(bf, bm)`` (ElastoDyn basis, per unit length)."""
-        return self.bf.copy(), self.bm.copy()
-
-
-def _servo_row(out: ServoOutputs) -> np.ndarray:
-    """ServoDyn's commands as the stepping kernel reads them: pitch per blade, ``GenTrq`` and ``YawMom``."""
-    row = np.empty(NB + 2)
-    row[:NB] = out.bl_pitch_com
-    row[NB] = out.gen_trq or 0.0
-    row[NB + 1] = 0.0 if out.yaw_mom is None else out.yaw_mom
-    return row
 
 
 def _raise_step(mods, status: int, x: np.ndarray, n: int, t: float) -> None:  # noqa: ANN001 - CoupledModules
@@ -142,11 +135,12 @@ def _raise_step(mods, status: int, x: np.ndarray, n: int, t: float) -> None:  # 
     raise SimulationError(f"kane_native: the compiled step failed at step {n}, t = {t:.4f} s (status {status})")
 
 
-def _measure(levels: CompiledLevels, t: float, x: np.ndarray, f: np.ndarray, out: ServoOutputs,
+def _measure(levels: CompiledLevels, t: float, x: np.ndarray, f: np.ndarray, servo: np.ndarray,
              store: RowStore) -> ServoInputs:
-    """ServoDyn's inputs at the level (with a DLL: ElastoDyn's load channels from the compiled outputs)."""
+    """ServoDyn's inputs at the level for a DLL (with ElastoDyn's load channels from the compiled outputs)."""
     mods = levels.mods
-    channels = store.structure_now(x, f, levels.bf, levels.bm, out) if mods.servo.uses_dll else None
+    mods.model.pitch = servo[:NB].copy()
+    channels = store.structure_now(x, f, levels.bf, levels.bm, servo)
     return servo_inputs_at(mods.model, x[:NDOF], x[NDOF:], levels.hub_wind(t), channels)
 
 
@@ -157,28 +151,29 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
     levels = CompiledLevels(mods)
     store = RowStore(mods, levels, n_steps // every + 1)
     x = np.ascontiguousarray(x0, dtype=float).copy()
-    cpl = LooseServoCoupling(mods.servo)
-    out = cpl.start(mods.initial_measure(x[:NDOF], x[NDOF:]))
-    f = levels.level(0.0, x, out)
-    cpl.record(_measure(levels, 0.0, x, f, out, store))
-    bf_prev, bm_prev = levels.loads_snapshot()
+    loop = DllServoLoop(mods.servo) if mods.servo.uses_dll else SimpleServoLoop(mods.servo, mods.model.gbr)
+    servo = loop.start(x, lambda: mods.initial_measure(x[:NDOF], x[NDOF:]))
+    f = levels.level(0.0, x, servo)
+    loop.record(x, lambda: _measure(levels, 0.0, x, f, servo, store))
+    bf_prev, bm_prev = levels.bf.copy(), levels.bm.copy()
     hist = np.zeros((4, 2 * NDOF))
+    rows = np.empty((2, NB + 3))
     for n in range(n_steps + 1):
         t = n * dt
         if n % every == 0:
-            store.add(t, x, f, out)
+            store.add(t, x, f, servo)
             if progress is not None:
                 progress(t, case.sim.tmax)
         if n == n_steps:
             break
-        out_next = cpl.step()
-        servo = np.stack([_servo_row(out), _servo_row(out_next)])
-        x, status = abm4_step(n, t, dt, x, f, hist, servo, levels.bf, levels.bm, bf_prev, bm_prev, levels.ext,
+        servo_next = loop.step()
+        rows[0], rows[1] = servo, servo_next
+        x, status = abm4_step(n, t, dt, x, f, hist, rows, levels.bf, levels.bm, bf_prev, bm_prev, levels.ext,
                               *levels.struct)
         if status != 0:
             _raise_step(mods, status, x, n + 1, t + dt)
-        bf_prev, bm_prev = levels.loads_snapshot()
-        out = out_next
-        f = levels.level(t + dt, x, out)
-        cpl.record(_measure(levels, t + dt, x, f, out, store))
+        bf_prev[...], bm_prev[...] = levels.bf, levels.bm
+        servo = servo_next
+        f = levels.level(t + dt, x, servo)
+        loop.record(x, lambda tt=t + dt, xx=x, ff=f, sv=servo: _measure(levels, tt, xx, ff, sv, store))
     return store.times(), store.channels()

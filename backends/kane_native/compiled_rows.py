@@ -17,18 +17,21 @@ import math
 import numpy as np
 
 from backends.kane_native.compiled_outputs import STRUCT_NAMES, output_constants, structural_channels
+from backends.kane_native.servo_loop import R_GEN, R_PWR
 from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.channels import ROTOR_UNITS
 from harness.physics.aero.polars import wrap_angle
-from harness.physics.aero.rotor_outputs import hub_loads, rotor_channels
-from harness.physics.controller.servodyn import ServoOutputs
-from harness.physics.inflow import inflow_channels
 from harness.spec.dofs import NB, NDOF
 
 __all__ = ["RowStore"]
 
 _ROTOR_ORDER = ("RtAeroFxh", "RtAeroMxh", "RtAeroPwr", "RtTSR", "RtVAvgxh", "RtSkew", "RtArea", "RtSpeed", "RtAeroCp",
                 "RtAeroCt", "RtAeroCq")
+#: the raw AeroDyn quantities of a row: rotor (V_dot_x, chi0, TSR, r_max, Omega, hub force (3), hub moment (3),
+#: unit shaft axis (3), InflowWind at the reference point (3)) and per output node of blade 1
+_RAW_ROTOR = ("v_dot_x", "chi0", "tsr", "r_max", "omega", "fx", "fy", "fz", "mx", "my", "mz", "xs_x", "xs_y", "xs_z",
+              "wind_x", "wind_y", "wind_z")
+_RAW_NODE = ("phi", "theta", "a", "ap", "cx", "cy", "w", "cl", "cd", "cm", "vx", "vy")
 _NODE_FIELDS = ("Alpha", "AxInd", "TnInd", "Phi", "Fx", "Fy", "Vx", "Vy", "Vrel", "Cl", "Cd", "Cm")
 
 
@@ -48,7 +51,10 @@ class RowStore:
             aero += [nm for m in range(1, len(aero_model.aero.out_nodes) + 1) for f in _NODE_FIELDS
                      if (nm := f"B1N{m}{f}") in units]
             aero += [nm for nm in ("Wind1VelX", "Wind1VelY", "Wind1VelZ") if nm in units]
-        self.names = list(STRUCT_NAMES) + servo + aero
+        self.names = list(STRUCT_NAMES) + servo
+        self.aero_names = aero
+        self.out_index = np.array([] if aero_model is None else [nd - 1 for nd in aero_model.aero.out_nodes], dtype=int)
+        self.raw = np.zeros((n_rows, len(_RAW_ROTOR) + len(_RAW_NODE) * self.out_index.size))
         self.n_struct = len(STRUCT_NAMES)
         self.data = np.zeros((n_rows, len(self.names)))
         self._time = np.zeros(n_rows)
@@ -61,51 +67,70 @@ class RowStore:
         structural_channels(x[:NDOF], x[NDOF:], f[NDOF:], pitch, bf, bm, self.levels.has_aero, *self.kin_consts, c,
                             m_bn, m_tn, out)
 
-    def structure_now(self, x: np.ndarray, f: np.ndarray, bf: np.ndarray, bm: np.ndarray, servo: ServoOutputs
+    def structure_now(self, x: np.ndarray, f: np.ndarray, bf: np.ndarray, bm: np.ndarray, servo: np.ndarray
                       ) -> dict[str, float]:
         """ElastoDyn's output channels at a level as a dict (ServoDyn's inputs for a DLL)."""
-        self._structure(x, f, bf, bm, np.ascontiguousarray(servo.bl_pitch_com, dtype=float), self._scratch)
+        self._structure(x, f, bf, bm, servo[:NB].copy(), self._scratch)
         return dict(zip(STRUCT_NAMES, self._scratch.tolist(), strict=True))
 
-    def _aero_values(self, t: float) -> list[float]:
-        """AeroDyn's and InflowWind's channels at the level just evaluated (module docstring)."""
-        lv, aero = self.levels, self.mods.aero
-        ra = aero.aero
-        f_tot, m_tot = hub_loads(ra._lumping, lv.force, lv.moment, lv.pos - lv.hub)
-        v_dot_x, chi0, tsr, r_max, omega = lv.rotor_out[:5].tolist()
-        xs = lv.xs / np.linalg.norm(lv.xs)
-        values = rotor_channels(f_tot, m_tot, xs, omega, tsr, v_dot_x, chi0, r_max, ra.rho)
+    def _aero_raw(self, t: float, raw: np.ndarray) -> None:
+        """The level's AeroDyn quantities the channels are made of (:data:`_RAW_ROTOR` then :data:`_RAW_NODE` per
+        output node of blade 1) and InflowWind's velocity at the reference point into ``raw``."""
+        lv = self.levels
+        nb = NB
+        raw[:5] = lv.rotor_out[:5]
+        raw[5:11] = lv.rotor_out[5 + nb:11 + nb]
+        raw[11:14] = lv.xs / np.linalg.norm(lv.xs)
+        raw[14:17] = self.mods.aero.wind.hub_velocity(t)
         b, nd = lv.bem_out, lv.node_out
-        for m, node in enumerate(ra.out_nodes, start=1):
-            j = node - 1                                    # blade 1: flat index j
-            w = b[bem_rows.OUT_W, j]
-            qc = (0.5 * ra.rho) * ra.chord[j] * w ** 2
-            phi, theta = b[bem_rows.OUT_PHI, j], nd[3, j]
-            pre = f"B1N{m}"
-            values.update({pre + "Alpha": float(np.rad2deg(wrap_angle(phi - theta))),
-                           pre + "AxInd": float(b[bem_rows.OUT_A, j]), pre + "TnInd": float(b[bem_rows.OUT_AP, j]),
-                           pre + "Phi": float(np.rad2deg(phi)), pre + "Fx": float(b[bem_rows.OUT_CX, j] * qc),
-                           pre + "Fy": float(-(-b[bem_rows.OUT_CY, j] * qc)), pre + "Vx": float(nd[0, j]),
-                           pre + "Vy": float(nd[1, j]), pre + "Vrel": float(w),
-                           pre + "Cl": float(b[bem_rows.OUT_CL, j]), pre + "Cd": float(b[bem_rows.OUT_CD, j]),
-                           pre + "Cm": float(b[bem_rows.OUT_CM, j])})
-        values.update(inflow_channels(aero.wind, t))
-        return [values[nm] for nm in self.names[self.n_struct + 2 + NB:]]
+        j = self.out_index
+        rows = raw[len(_RAW_ROTOR):].reshape(len(_RAW_NODE), -1)
+        for r, src in enumerate((b[bem_rows.OUT_PHI], nd[3], b[bem_rows.OUT_A], b[bem_rows.OUT_AP], b[bem_rows.OUT_CX],
+                                 b[bem_rows.OUT_CY], b[bem_rows.OUT_W], b[bem_rows.OUT_CL], b[bem_rows.OUT_CD],
+                                 b[bem_rows.OUT_CM], nd[0], nd[1])):
+            rows[r] = src[j]
 
-    def add(self, t: float, x: np.ndarray, f: np.ndarray, servo: ServoOutputs) -> None:
+    def _aero_channels(self) -> dict[str, np.ndarray]:
+        """AeroDyn's and InflowWind's channels of every row from the raw rows (module docstring)."""
+        raw = self.raw[:self.n]
+        ra = self.mods.aero.aero
+        v, chi0, tsr, r_max, omega = (raw[:, i] for i in range(5))
+        xs = raw[:, 11:14]
+        fxh = (raw[:, 5:8] * xs).sum(axis=1)
+        mxh = (raw[:, 8:11] * xs).sum(axis=1)
+        pwr = omega * mxh
+        area = np.pi * r_max**2
+        den = 0.5 * ra.rho * area * v**2
+        small = np.abs(v) < 0.04
+        safe = np.where(small, 1.0, den)
+        out = {"RtAeroFxh": fxh, "RtAeroMxh": mxh, "RtAeroPwr": pwr, "RtTSR": tsr, "RtVAvgxh": v,
+               "RtSkew": np.degrees(chi0), "RtArea": area, "RtSpeed": omega * 30.0 / np.pi,
+               "RtAeroCp": np.where(small, 0.0, pwr / (safe * np.where(small, 1.0, v))),
+               "RtAeroCt": np.where(small, 0.0, fxh / safe), "RtAeroCq": np.where(small, 0.0, mxh / (safe * r_max))}
+        nodes = raw[:, len(_RAW_ROTOR):].reshape(self.n, len(_RAW_NODE), -1)
+        for m, j in enumerate(self.out_index, start=1):
+            phi, theta, a, ap, cx, cy, w, cl, cd, cm, vx, vy = (nodes[:, r, m - 1] for r in range(len(_RAW_NODE)))
+            qc = (0.5 * ra.rho) * ra.chord[j] * w**2
+            pre = f"B1N{m}"
+            out.update({pre + "Alpha": np.rad2deg(wrap_angle(phi - theta)), pre + "AxInd": a, pre + "TnInd": ap,
+                        pre + "Phi": np.rad2deg(phi), pre + "Fx": cx * qc, pre + "Fy": -(-cy * qc), pre + "Vx": vx,
+                        pre + "Vy": vy, pre + "Vrel": w, pre + "Cl": cl, pre + "Cd": cd, pre + "Cm": cm})
+        out.update(Wind1VelX=raw[:, 14], Wind1VelY=raw[:, 15], Wind1VelZ=raw[:, 16])
+        return out
+
+    def add(self, t: float, x: np.ndarray, f: np.ndarray, servo: np.ndarray) -> None:
         """The row at output time ``t`` from the level just evaluated (state ``x``, derivative ``f``, ServoDyn's
-        outputs ``servo``)."""
+        outputs ``servo``, a row of :mod:`.servo_loop`)."""
         row = self.data[self.n]
         lv = self.levels
-        self._structure(x, f, lv.bf, lv.bm, np.ascontiguousarray(servo.bl_pitch_com, dtype=float),
-                        row[:self.n_struct])
+        self._structure(x, f, lv.bf, lv.bm, servo[:NB].copy(), row[:self.n_struct])
         i = self.n_struct
-        row[i] = 1e-3 * (servo.gen_trq or 0.0)
-        row[i + 1] = 1e-3 * (servo.elec_pwr or 0.0)
+        row[i] = 1e-3 * servo[R_GEN]
+        row[i + 1] = 1e-3 * servo[R_PWR]
         for k in range(NB):
-            row[i + 2 + k] = math.degrees(float(servo.bl_pitch_com[k]))
+            row[i + 2 + k] = math.degrees(float(servo[k]))
         if lv.has_aero:
-            row[i + 2 + NB:] = self._aero_values(t)
+            self._aero_raw(t, self.raw[self.n])
         self._time[self.n] = t
         self.n += 1
 
@@ -115,4 +140,8 @@ class RowStore:
 
     def channels(self) -> dict[str, np.ndarray]:
         """Every channel's record by name (the rows added so far)."""
-        return {nm: self.data[:self.n, k].copy() for k, nm in enumerate(self.names)}
+        out = {nm: self.data[:self.n, k].copy() for k, nm in enumerate(self.names)}
+        if self.aero_names:
+            aero = self._aero_channels()
+            out.update({nm: aero[nm] for nm in self.aero_names})
+        return out

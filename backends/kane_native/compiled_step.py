@@ -10,7 +10,7 @@ derivatives ``f_n, f_n-1, f_n-2, f_n-3`` lives in a (4, 2 NDOF) array the caller
 
 ``status`` (second return value): 0, 1 the mass matrix is not positive definite (at some stage), 2 the state
 is not finite, 3 the deflections exceed 100 m (tower) or 200 m (blades); the caller raises the matching error
-of the Python path (:func:`backends.kane_native.simulate._check`).
+of the Python path (:func:`backends.kane_native.checks.check_state`).
 """
 
 from __future__ import annotations

@@ -65,6 +65,7 @@ class RotorKernelData:
     couple_w: np.ndarray      # (N_aug - 1,)
     near: np.ndarray          # (N_aug,) int64
     gather: np.ndarray        # (M, N_aug)
+    hub_lump: np.ndarray      # (N, N) the rotor's Line2 lumping matrix (hub loads)
 
     @classmethod
     def pack(cls, aero: RotorAero, load_map: LineToPointMap) -> RotorKernelData:
@@ -95,13 +96,14 @@ class RotorKernelData:
                    interp=np.ascontiguousarray(load_map.interp), lump=np.ascontiguousarray(load_map.lumping.matrix),
                    couple_w=np.ascontiguousarray(load_map.lumping.couple_weight),
                    near=np.ascontiguousarray(load_map.near, dtype=np.int64),
-                   gather=np.ascontiguousarray(load_map.gather_per_length))
+                   gather=np.ascontiguousarray(load_map.gather_per_length),
+                   hub_lump=np.ascontiguousarray(aero._lumping.matrix))
 
     def args(self) -> tuple:
         """The constant arguments of :func:`rotor_loads`, in order."""
         return (self.twist, self.curve, self.has_curve, self.chord, self.nodes_const, self.base, self.grid,
                 self.coef, self.params, self.low_tsr_fade, self.rho, self.interp, self.lump, self.couple_w,
-                self.near, self.gather)
+                self.near, self.gather, self.hub_lump)
 
 
 @njit(cache=True)
@@ -262,11 +264,12 @@ def _node_inputs(pos, vel, frames, root, pitch, hub, xs, inflow, twist, curve, h
 @njit(cache=True)
 def rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct, warm_phi, warm_valid,
                 twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho,
-                interp, lump, couple_w, near, gather, bem_out, node_out, rotor_out, force, moment, f_struct,
+                interp, lump, couple_w, near, gather, hub_lump, bem_out, node_out, rotor_out, force, moment, f_struct,
                 m_struct):
     """One rotor state (module docstring) into the preallocated outputs: ``bem_out`` (N_OUT_ROWS, B N) the BEM
-    kernel's rows, ``node_out`` (4, B N) vx, vy, r_local, theta, ``rotor_out`` (5 + B,) ``V_dot_x, chi0, TSR,
-    r_max, omega`` and the skew azimuths, ``force``, ``moment`` (B, N, 3) the line loads (N/m, N m/m, IEC) and
+    kernel's rows, ``node_out`` (4, B N) vx, vy, r_local, theta, ``rotor_out`` (11 + B,) ``V_dot_x, chi0, TSR,
+    r_max, omega``, the skew azimuths and the hub loads ``F, M`` (N, N m about the hub, :func:`_hub_loads`),
+    ``force``, ``moment`` (B, N, 3) the line loads (N/m, N m/m, IEC) and
     ``f_struct``, ``m_struct`` (B, M, 3) the mapped loads per unit length at the structural nodes. ``warm_phi``,
     ``warm_valid`` (B N,) the warm start (updated in place). Returns :data:`OK`, :data:`BAD_INPUT` or the BEM
     kernel's failing node (flat index)."""
@@ -314,4 +317,25 @@ def rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct,
             warm_phi[c] = bem_out[kernel.OUT_PHI_STATE, c]
             warm_valid[c] = bem_out[kernel.OUT_VALID, c]
     _map_loads(pos, force, moment, p_struct, interp, lump, couple_w, near, gather, f_struct, m_struct)
+    _hub_loads(hub_lump, force, moment, pos, hub, rotor_out[5 + nb:11 + nb])
     return OK
+
+
+@njit(cache=True)
+def _hub_loads(hub_lump, force, moment, pos, hub, out):
+    """Total force (N) and moment about the hub (N m) of the line loads into ``out`` (6,): Line2-lumped point loads
+    ``F_j = sum_i L_ji f_i`` with arms ``d_j = p_j - hub`` (:func:`harness.physics.aero.rotor_outputs.hub_loads`)."""
+    nb, nn = force.shape[0], force.shape[1]
+    for x in range(6):
+        out[x] = 0.0
+    for k in range(nb):
+        f_pt = hub_lump @ force[k]
+        m_pt = hub_lump @ moment[k]
+        for j in range(nn):
+            d0, d1, d2 = pos[k, j, 0] - hub[0], pos[k, j, 1] - hub[1], pos[k, j, 2] - hub[2]
+            out[0] += f_pt[j, 0]
+            out[1] += f_pt[j, 1]
+            out[2] += f_pt[j, 2]
+            out[3] += d1 * f_pt[j, 2] - d2 * f_pt[j, 1] + m_pt[j, 0]
+            out[4] += d2 * f_pt[j, 0] - d0 * f_pt[j, 2] + m_pt[j, 1]
+            out[5] += d0 * f_pt[j, 1] - d1 * f_pt[j, 0] + m_pt[j, 2]

@@ -122,6 +122,10 @@ class ServoDyn:
             out = replace(out, yaw_mom=-self.yaw_spr * (u.yaw - self.yaw_neut) - self.yaw_damp * u.yaw_rate)
         return out
 
+    def generator_torque(self, t: float, hss_spd: float) -> tuple[float, float]:
+        """``(GenTrq (N m), ElecPwr (W))`` of ``VSContrl`` 0 or 1 at ``t`` and HSS speed ``hss_spd`` (rad/s)."""
+        return self._simple_torque(t, hss_spd)
+
     def _simple_torque(self, t: float, hss_spd: float) -> tuple[float, float]:
         """``Torque_CalcOutput`` for ``VSContrl`` 0 and 1: ``(GenTrq (N m), ElecPwr (W))``."""
         if not self.gen_online or self.off_for_good or self.vscontrl == 0 or self.simple_vs is None:
