@@ -61,6 +61,7 @@ class CompiledLevels:
         self.bf, self.bm = np.zeros((b, m, 3)), np.zeros((b, m, 3))
         self.ext = np.zeros(lay.N_EXT)
         self.has_aero = aero is not None
+        self.f_struct, self.m_struct = np.zeros((b, m, 3)), np.zeros((b, m, 3))
         if aero is None:
             return
         self.ext[lay.E_HAS_BF] = self.ext[lay.E_HAS_BM] = 1.0
@@ -77,7 +78,6 @@ class CompiledLevels:
         self.bem_out, self.node_out = np.empty((bem_rows.N_OUT_ROWS, b * n)), np.empty((4, b * n))
         self.rotor_out = np.empty(11 + b)
         self.force, self.moment = np.empty((b, n, 3)), np.empty((b, n, 3))
-        self.f_struct, self.m_struct = np.empty((b, m, 3)), np.empty((b, m, 3))
         self.inflow = np.empty((b, n, 3))
         self.omega = 0.0
         self.wind = aero.wind
@@ -101,11 +101,6 @@ class CompiledLevels:
             self.mods.aero.evaluate(t, q, u, self.mods.fast.kinematics(q, u))
             raise SimulationError(f"kane_native: AeroDyn's compiled evaluation failed at t = {t:.4f} s "
                                   f"(status {status}) where the numpy path did not")
-        # IEC (x, y, z) -> ElastoDyn (x, z, -y)
-        self.bf[..., 0], self.bf[..., 1], self.bf[..., 2] = self.f_struct[..., 0], self.f_struct[..., 2], \
-            -self.f_struct[..., 1]
-        self.bm[..., 0], self.bm[..., 1], self.bm[..., 2] = self.m_struct[..., 0], self.m_struct[..., 2], \
-            -self.m_struct[..., 1]
 
     def level(self, t: float, x: np.ndarray, servo: np.ndarray) -> np.ndarray:
         """ElastoDyn's derivative ``(u, du/dt)`` at ``t`` with ServoDyn's outputs ``servo`` (a row of
@@ -116,7 +111,8 @@ class CompiledLevels:
         self.ext[lay.E_GEN] = servo[R_GEN]
         self.ext[lay.E_YAW] = servo[R_YAW]
         self.ext[lay.E_HAS_YAW] = 1.0
-        f, status = level_udot(x, pitch, self.bf, self.bm, self.ext, *self.struct)
+        f, status = level_udot(x, pitch, self.f_struct, self.m_struct, self.has_aero, self.bf, self.bm, self.ext,
+                               *self.struct)
         if status != 0:
             self.mods.fast._not_spd(x[:NDOF])
         return f

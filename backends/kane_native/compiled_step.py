@@ -112,8 +112,15 @@ def abm4_step(n, t, dt, x, f_n, hist, servo, bf_cur, bm_cur, bf_prev, bm_prev, e
 
 
 @njit(cache=True)
-def level_udot(x, pitch, bf, bm, ext, sc, bl, tw, kc, active):
-    """``(f, status)``: ``f = (u, du/dt)`` (2 NDOF,) at a time level with ElastoDyn's inputs there."""
+def level_udot(x, pitch, f_iec, m_iec, has_aero, bf, bm, ext, sc, bl, tw, kc, active):
+    """``(f, status)``: ``f = (u, du/dt)`` (2 NDOF,) at a time level with ElastoDyn's inputs there; with
+    ``has_aero`` the blade loads ``bf``, ``bm`` (B, M, 3) are first set from AeroDyn's mapped loads ``f_iec``,
+    ``m_iec`` (IEC ``(x, y, z)`` -> ElastoDyn ``(x, z, -y)``)."""
+    if has_aero:
+        for k in range(bf.shape[0]):
+            for n in range(bf.shape[1]):
+                bf[k, n, 0], bf[k, n, 1], bf[k, n, 2] = f_iec[k, n, 0], f_iec[k, n, 2], -f_iec[k, n, 1]
+                bm[k, n, 0], bm[k, n, 1], bm[k, n, 2] = m_iec[k, n, 0], m_iec[k, n, 2], -m_iec[k, n, 1]
     udot, status = rhs(x[:NDOF].copy(), x[NDOF:].copy(), pitch, sc, bl, tw, kc, bf, bm, ext, active)
     out = np.empty(2 * NDOF)
     out[:NDOF] = x[NDOF:]

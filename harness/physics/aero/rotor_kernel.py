@@ -180,6 +180,19 @@ def _disk(inflow, vel, xs, root, psi):
 
 
 @njit(cache=True)
+def _banded_product(mat, vec):
+    """``mat @ vec`` for a Line2 lumping matrix (tridiagonal, (n, n)) and ``vec`` (n, 3), without BLAS."""
+    n = mat.shape[0]
+    out = np.zeros((n, 3))
+    for i in range(n):
+        for j in range(max(i - 1, 0), min(i + 2, n)):
+            w = mat[i, j]
+            for x in range(3):
+                out[i, x] += w * vec[j, x]
+    return out
+
+
+@njit(cache=True)
 def _map_loads(pos, force, moment, p_struct, interp, lump, couple_w, near, gather, f_struct, m_struct):
     """Line2-to-Point load mapping of blade ``k``'s line loads into ``f_struct``, ``m_struct`` (B, M, 3)
     (:meth:`harness.physics.mapping.LineToPointMap.__call__`)."""
@@ -197,8 +210,8 @@ def _map_loads(pos, force, moment, p_struct, interp, lump, couple_w, near, gathe
                         p_aug[i, x] += w * pos[k, j, x]
                         f_aug[i, x] += w * force[k, j, x]
                         m_aug[i, x] += w * moment[k, j, x]
-        f_pt = lump @ f_aug
-        m_pt = lump @ m_aug
+        f_pt = _banded_product(lump, f_aug)
+        m_pt = _banded_product(lump, m_aug)
         for e in range(na - 1):
             d0, d1, d2 = p_aug[e + 1, 0] - p_aug[e, 0], p_aug[e + 1, 1] - p_aug[e, 1], p_aug[e + 1, 2] - p_aug[e, 2]
             s0, s1, s2 = f_aug[e, 0] + f_aug[e + 1, 0], f_aug[e, 1] + f_aug[e + 1, 1], f_aug[e, 2] + f_aug[e + 1, 2]
@@ -329,8 +342,8 @@ def _hub_loads(hub_lump, force, moment, pos, hub, out):
     for x in range(6):
         out[x] = 0.0
     for k in range(nb):
-        f_pt = hub_lump @ force[k]
-        m_pt = hub_lump @ moment[k]
+        f_pt = _banded_product(hub_lump, force[k])
+        m_pt = _banded_product(hub_lump, moment[k])
         for j in range(nn):
             d0, d1, d2 = pos[k, j, 0] - hub[0], pos[k, j, 1] - hub[1], pos[k, j, 2] - hub[2]
             out[0] += f_pt[j, 0]

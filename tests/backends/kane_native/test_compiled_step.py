@@ -1,0 +1,104 @@
+"""kane_native's compiled loose-coupling step (``kernel = "compiled"``, the default) against the numpy path
+(``kernel = "python"``): every output channel of a short run equal to 1e-10 of the channel's largest magnitude.
+
+The kernels sum some terms in another order (and the BEM iterations start from warm starts that differ in the
+last bits), so the two agree to rounding, not bit for bit; a flaw in any compiled piece (node motion, wind,
+BEM, load mapping, ServoDyn's coupling, the ABM4 step, the outputs) moves some channel by far more.
+Cases: rated_steady (steady wind, simple VS law), free_decay_parked (no aerodynamics), the shared ROSCO case
+rosco_16ms (Bladed DLL; skipped without ROSCO or ../shared) and turb_8ms_vs (TurbSim field; skipped without
+../shared).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from backends.kane_native.compiled_outputs import STRUCT_NAMES
+from backends.kane_native.fast import FastKane
+from backends.kane_native.outputs import structural_outputs
+from backends.kane_native.simulate import build, simulate
+from harness.errors import CaseError
+from harness.paths import SHARED_DIR
+from harness.spec import default_spec
+from harness.spec.cases import Case, get_case, read_case
+
+#: Relative agreement (of each channel's largest |value|) of the compiled and the numpy path over a short run
+REL_TOL = 1e-10
+SHARED_CASES = SHARED_DIR / "reference" / "openfast"
+
+
+def _worst(case: Case) -> tuple[float, str]:
+    """The largest relative difference over all channels of the two kernels and its channel."""
+    spec = default_spec()
+    fast = simulate(spec, case, kernel="compiled")
+    ref = simulate(spec, case, kernel="python")
+    assert list(fast.channels) == list(ref.channels)
+    assert np.array_equal(fast.time, ref.time)
+    worst = (0.0, "")
+    for name, values in ref.channels.items():
+        scale = float(np.max(np.abs(values)))
+        diff = float(np.max(np.abs(fast.channels[name] - values)))
+        rel = diff / scale if scale > 0.0 else diff
+        worst = max(worst, (rel, name))
+    return worst
+
+
+def _shared_case(name: str) -> Case:
+    path = SHARED_CASES / name / "case.json"
+    if not path.is_file():
+        pytest.skip(f"shared reference case not found at {path}")
+    return read_case(path)
+
+
+@pytest.mark.parametrize(("name", "tmax"), [("rated_steady", 2.0), ("free_decay_parked", 2.0)])
+def test_compiled_equals_python_builtin(name: str, tmax: float) -> None:
+    rel, channel = _worst(get_case(name).with_sim(tmax=tmax))
+    assert rel < REL_TOL, f"{name}: {channel} differs by {rel:.2e} of its largest value"
+
+
+def test_compiled_equals_python_rosco() -> None:
+    from harness.physics.controller.errors import ControllerLoadError
+    from harness.physics.controller.rosco import find_rosco
+
+    case = _shared_case("rosco_16ms")
+    try:
+        find_rosco()
+    except ControllerLoadError as exc:
+        pytest.skip(f"ROSCO not available: {exc}")
+    rel, channel = _worst(case.with_sim(tmax=2.0))
+    assert rel < REL_TOL, f"rosco_16ms: {channel} differs by {rel:.2e} of its largest value"
+
+
+def test_compiled_equals_python_turbulent() -> None:
+    rel, channel = _worst(_shared_case("turb_8ms_vs").with_sim(tmax=2.0))
+    assert rel < REL_TOL, f"turb_8ms_vs: {channel} differs by {rel:.2e} of its largest value"
+
+
+def test_compiled_outputs_have_the_python_order_and_values() -> None:
+    """The compiled ElastoDyn channels are the numpy function's, in its order, to 1e-12 of each channel's
+    magnitude (plus 1e-9 absolute, kN/m), at a deflected, moving state with blade loads."""
+    from backends.kane_native.compiled_outputs import output_constants, structural_channels
+    from backends.kane_native.model import Loads
+
+    spec, case = default_spec(), get_case("rated_steady")
+    model = build(spec, case).model
+    rng = np.random.default_rng(3)
+    q, u = rng.normal(scale=0.05, size=16), rng.normal(scale=0.1, size=16)
+    model.pitch = np.array([0.05, 0.06, 0.07])
+    bf, bm = rng.normal(scale=3e3, size=(3, model.n_bn, 3)), rng.normal(scale=1e3, size=(3, model.n_bn, 3))
+    fast = FastKane(model)
+    loads = Loads(blade_force=bf, blade_moment=bm, gen_torque=4e4, yaw_moment=1e5)
+    udot, kin = fast.accelerations(q, u, loads)
+    ref = structural_outputs(model, kin, udot, loads)
+    assert tuple(ref) == STRUCT_NAMES
+    out = np.empty(len(STRUCT_NAMES))
+    structural_channels(q, u, udot, model.pitch.copy(), bf, bm, True, fast._sc, fast._bl, fast._tw,
+                        *output_constants(model), out)
+    expected = np.array(list(ref.values()))
+    assert np.allclose(out, expected, rtol=1e-12, atol=1e-9)
+
+
+def test_unknown_kernel_is_a_case_error() -> None:
+    with pytest.raises(CaseError, match="kernel must be"):
+        simulate(default_spec(), get_case("rated_steady").with_sim(tmax=0.01), kernel="fortran")
