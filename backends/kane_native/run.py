@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from backends.kane_native.linearize import Mode, modes, state_matrix
-from backends.kane_native.simulate import COUPLINGS, build, servo_loads, simulate
+from backends.kane_native.simulate import COUPLINGS, KERNELS, build, servo_loads, simulate
 from harness.physics.controller.simple_vs import generator_torque_fn
 from harness.results import Result
 from harness.run.capabilities import LinearModel
@@ -16,18 +16,21 @@ from harness.spec.cases import Case
 from harness.spec.dofs import DOF_NAMES, I_GEAZ, NDOF
 from harness.spec.model import TurbineSpec
 
-#: The backend's options: the load coupling scheme and the axial-shortening ablation.
-OPTIONS = {"coupling": Option("loose", choices=COUPLINGS), "axial_shortening": Option(True)}
+#: The backend's options: the load coupling scheme, the axial-shortening ablation and the implementation of the
+#: loose-coupling step loop (compiled kernels or the numpy reference; the same numbers to rounding).
+OPTIONS = {"coupling": Option("loose", choices=COUPLINGS), "axial_shortening": Option(True),
+           "kernel": Option("compiled", choices=KERNELS)}
 
 
 def run_case(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
-    """Simulate ``case``. Options: ``coupling=loose|monolithic`` (load coupling scheme) and
-    ``axial_shortening=true|false`` (false: the ablation without the AxRed terms). A controller DLL's files go
+    """Simulate ``case``. Options: ``coupling=loose|monolithic`` (load coupling scheme),
+    ``axial_shortening=true|false`` (false: the ablation without the AxRed terms) and
+    ``kernel=compiled|python`` (the compiled step loop, default, or the numpy path). A controller DLL's files go
     to ``options.output_dir`` as ``<options.output_stem or case name>.*`` (deleted without an output folder)."""
     opts = options.checked("kane_native", OPTIONS)
     return simulate(spec, case, progress=options.progress, coupling=opts["coupling"],
                     axial_shortening=opts["axial_shortening"], output_dir=options.output_dir,
-                    output_stem=options.output_stem)
+                    output_stem=options.output_stem, kernel=opts["kernel"])
 
 
 def modes_for_case(spec: TurbineSpec, case: Case) -> list[Mode]:
