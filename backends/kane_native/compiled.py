@@ -117,6 +117,15 @@ class CompiledLevels:
             self.mods.fast._not_spd(x[:NDOF])
         return f
 
+    def reference_wind(self, t: float) -> np.ndarray:
+        """InflowWind's velocity (3,) m/s at the field's reference point ``(0, 0, RefHt)`` at ``t``
+        (``Wind1VelX/Y/Z``, :func:`harness.physics.inflow.inflow_channels`)."""
+        if self.uniform is None:
+            return self.wind.hub_velocity(t)
+        out = np.empty((1, 1, 3))
+        uniform_velocity(self.wind.record_at(t), *self.uniform, self.wind.ref_position.reshape(1, 1, 3), out)
+        return out[0, 0]
+
     def hub_wind(self, t: float) -> np.ndarray:
         """InflowWind at the moving hub (the apex of the last :meth:`level`), zero without aerodynamics."""
         return self.wind.velocity(t, self.hub) if self.has_aero else np.zeros(3)

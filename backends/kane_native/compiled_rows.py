@@ -80,8 +80,9 @@ class RowStore:
         nb = NB
         raw[:5] = lv.rotor_out[:5]
         raw[5:11] = lv.rotor_out[5 + nb:11 + nb]
-        raw[11:14] = lv.xs / np.linalg.norm(lv.xs)
-        raw[14:17] = self.mods.aero.wind.hub_velocity(t)
+        xs = lv.xs
+        raw[11:14] = xs / math.sqrt(xs[0] * xs[0] + xs[1] * xs[1] + xs[2] * xs[2])
+        raw[14:17] = lv.reference_wind(t)
         b, nd = lv.bem_out, lv.node_out
         j = self.out_index
         rows = raw[len(_RAW_ROTOR):].reshape(len(_RAW_NODE), -1)
