@@ -29,6 +29,7 @@ import numpy as np
 
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.checks import check_state
+from backends.kane_native.compiled_loop import run_chunk, servo_parameters
 from backends.kane_native.compiled_motion import node_motion
 from backends.kane_native.compiled_rows import RowStore
 from backends.kane_native.compiled_step import abm4_step, level_udot
@@ -117,6 +118,28 @@ class CompiledLevels:
             self.mods.fast._not_spd(x[:NDOF])
         return f
 
+    def loop_buffers(self) -> tuple:
+        """The AeroDyn buffers in :func:`backends.kane_native.compiled_loop.run_chunk`'s order (small dummies of the
+        same types without aerodynamics, so that every case shares one compiled signature)."""
+        if not self.has_aero:
+            z1, z2, z3 = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1))
+            return (z3, z3, np.zeros((1, 1, 1, 1)), z3, z1, z1, z3, z3, z1, z1, z2, z2, z1, z3, z3, self.f_struct,
+                    self.m_struct)
+        return (self.pos, self.vel, self.frames, self.root, self.hub, self.xs, self.p_struct, self.inflow,
+                self.warm_phi, self.warm_valid, self.bem_out, self.node_out, self.rotor_out, self.force,
+                self.moment, self.f_struct, self.m_struct)
+
+    def loop_constants(self) -> tuple[tuple, tuple, tuple]:
+        """``(motion, wind, rotor)`` constants of :func:`run_chunk` (dummies without aerodynamics)."""
+        if self.has_aero:
+            w = self.wind
+            return self.motion, (w._time, w._columns, *self.uniform), self.rotor_data
+        z1, z2, z3, i1 = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1)), np.zeros(1, dtype=np.int64)
+        motion = (*self.struct[:3], 0.0, z1, z2, z2, z2, z2, z3, z2, z3)
+        wind = (z1, z2, 1.0, 1.0, False, np.eye(3), z1.repeat(3))
+        rotor = (z1, z1, False, z1, z2, i1, z1, z2, z1, False, 1.0, z2, z2, z1, i1, z2, z2)
+        return motion, wind, rotor
+
     def reference_wind(self, t: float) -> np.ndarray:
         """InflowWind's velocity (3,) m/s at the field's reference point ``(0, 0, RefHt)`` at ``t``
         (``Wind1VelX/Y/Z``, :func:`harness.physics.inflow.inflow_channels`)."""
@@ -149,9 +172,43 @@ def _measure(levels: CompiledLevels, t: float, x: np.ndarray, f: np.ndarray, ser
     return servo_inputs_at(mods.model, x[:NDOF], x[NDOF:], levels.hub_wind(t), channels)
 
 
+def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop, x: np.ndarray, f: np.ndarray,
+                servo: np.ndarray, case: Case, progress: Callable[[float, float], None] | None) -> int:
+    """Steps 0 .. n_steps in :func:`backends.kane_native.compiled_loop.run_chunk`, one simulated second per call
+    (progress in between); returns 0, or the status of the step that failed."""
+    mods = levels.mods
+    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    h0, y0, r0 = loop._y[0]
+    state = (x.copy(), f.copy(), np.zeros((4, 2 * NDOF)), servo.copy(), np.zeros(NB + 3), levels.bf, levels.bm,
+             levels.bf.copy(), levels.bm.copy(), levels.ext, np.array([mods.servo.gen_online, mods.servo.off_for_good],
+                                                                      dtype=float),
+             np.array([[h0, y0, r0], [h0, y0, r0]]), np.zeros(1, dtype=np.int64))
+    motion, wind, rotor = levels.loop_constants()
+    outc = store.consts
+    chunk = max(1, int(round(1.0 / dt)))
+    servo_par = servo_parameters(mods.servo, mods.model.gbr)
+    n = 0
+    while n <= n_steps:
+        status, n = run_chunk(n, min(n + chunk, n_steps + 1), n_steps, every, dt, state, levels.has_aero,
+                              servo_par, motion, wind, rotor,
+                              levels.loop_buffers(), levels.struct, outc, store.out_index, store.data, store.raw,
+                              store._time)
+        if status != 0:
+            return status
+        if progress is not None:
+            progress(min(n, n_steps) * dt, case.sim.tmax)
+    store.n = int(state[-1][0])
+    return 0
+
+
 def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - CoupledModules
-                       progress: Callable[[float, float], None] | None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Run ``case`` from ``x0`` in the loose coupling; the output times and the channels every ``dt_out``."""
+                       progress: Callable[[float, float], None] | None, fused: bool = True
+                       ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Run ``case`` from ``x0`` in the loose coupling; the output times and the channels every ``dt_out``.
+
+    Without a controller DLL and with a steady or uniform wind (or no aerodynamics) the whole loop runs compiled
+    (:func:`_fused_loop`, unless ``fused`` is False); otherwise, and to name the error of a failed step, the
+    per-step loop below runs with ServoDyn (and a TurbSim field) in Python between the kernels."""
     dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
     levels = CompiledLevels(mods)
     store = RowStore(mods, levels, n_steps // every + 1)
@@ -160,6 +217,12 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
     servo = loop.start(x, lambda: mods.initial_measure(x[:NDOF], x[NDOF:]))
     f = levels.level(0.0, x, servo)
     loop.record(x, lambda: _measure(levels, 0.0, x, f, servo, store))
+    if fused and not loop.uses_dll and (not levels.has_aero or levels.uniform is not None):
+        gen = (mods.servo.gen_online, mods.servo.off_for_good)
+        if _fused_loop(levels, store, loop, x, f, servo, case, progress) == 0:
+            return store.times(), store.channels()
+        mods.servo.gen_online, mods.servo.off_for_good = gen     # the per-step path names the error
+        return compiled_step_loop(mods, x0, case, progress, fused=False)
     bf_prev, bm_prev = levels.bf.copy(), levels.bm.copy()
     hist = np.zeros((4, 2 * NDOF))
     rows = np.empty((2, NB + 3))

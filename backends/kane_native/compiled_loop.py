@@ -1,0 +1,233 @@
+"""kane_native's whole loose-coupling loop in compiled code for the cases without a controller DLL and with a
+steady or uniform wind field (or no aerodynamics): no Python per step at all.
+
+The sequence is :func:`backends.kane_native.compiled.compiled_step_loop`'s (OpenFAST v5.0.0 ``FAST_Solver.f90``
+``FAST_SolverStep``), step ``t_n -> t_n+1``:
+
+1. ServoDyn's simple laws at ``t_n+1`` (:class:`backends.kane_native.servo_loop.SimpleServoLoop`): the inputs
+   extrapolated, ``HSS_Spd = 2 y_n - y_n-1``, the yaw through ``Angles_ExtrapInterp1``; ``Torque_UpdateStates``
+   (``TimGenOn``, ``TimGenOf``), the simple variable-speed law (``VS_*``; ``VSContrl = 0``: no torque), ``ElecPwr =
+   CalculateElecPwr``, ``YawMom = -YawSpr (Yaw - YawNeut) - YawDamp YawRate``, the pitch at ``PitNeut``;
+2. :func:`backends.kane_native.compiled_step.abm4_step`;
+3. the level at ``t_n+1``: :func:`~backends.kane_native.compiled_motion.node_motion`, the uniform field's record
+   at ``t_n+1`` (``UniformField_GetVel``'s linear interpolation in time) and
+   :func:`~harness.physics.inflow.uniform_kernel.uniform_velocity`,
+   :func:`~harness.physics.aero.rotor_kernel.rotor_loads`, :func:`~backends.kane_native.compiled_step.level_udot`;
+4. at output steps the row: :func:`~backends.kane_native.compiled_outputs.structural_channels`, ServoDyn's
+   channels and AeroDyn's raw quantities (:class:`backends.kane_native.compiled_rows.RowStore`).
+
+The loop runs in chunks (:func:`run_chunk`) so that the caller can report progress between them; the state
+lives in arrays that every chunk updates in place. A non-zero status stops the chunk at that step and the caller
+re-runs the case on the per-step path, which raises the error that names what failed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from backends.kane_native import fast_layout as lay
+from backends.kane_native.compiled_motion import node_motion
+from backends.kane_native.compiled_outputs import structural_channels
+from backends.kane_native.compiled_step import abm4_step, level_udot
+from harness.physics.aero import kernel as bem_rows
+from harness.physics.aero.rotor_kernel import OK, rotor_loads
+from harness.physics.inflow.uniform_kernel import uniform_velocity
+from harness.spec.dofs import I_GEAZ, I_YAW, NB, NDOF
+
+__all__ = ["run_chunk", "servo_parameters"]
+
+TWO_PI = 2.0 * math.pi
+_EQUAL_TOL = 50.0 * float(np.finfo(np.float64).eps)
+R_GEN, R_YAW, R_PWR = NB, NB + 1, NB + 2
+# servo parameter layout
+(S_VSCONTRL, S_GEN_EFF, S_YAW_SPR, S_YAW_DAMP, S_YAW_NEUT, S_TIM_ON, S_TIM_OFF, S_HAS_VS, S_RATED, S_RATED_TQ,
+ S_K, S_SYNC, S_SLOPE, S_TRANS, S_GBR, S_DT, S_PIT0) = range(17)
+#: status of a chunk: 0 fine; 1-3 :func:`abm4_step`'s; 4 a node the BEM or the mapping refused; 5 motoring
+ST_AERO, ST_MOTORING = 4, 5
+
+
+def servo_parameters(servo, gbr: float) -> np.ndarray:  # noqa: ANN001 - harness ServoDyn without a DLL
+    """ServoDyn's constants for :func:`run_chunk` (``S_*`` layout), from a :class:`ServoDyn` without a DLL."""
+    vs = servo.simple_vs
+    law = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0) if vs is None else (vs.rated_speed, vs.rated_torque, vs.rgn2k,
+                                                             vs.sync_speed, vs.slope, vs.transition_speed)
+    return np.array([servo.vscontrl, servo.gen_eff, servo.yaw_spr, servo.yaw_damp, servo.yaw_neut, servo.tim_gen_on,
+                     servo.tim_gen_of, vs is not None, *law, abs(float(gbr)), servo.dt, *servo.pit_neut], dtype=float)
+
+
+@njit(cache=True)
+def _equal(a: float, b: float) -> bool:
+    return abs(a - b) <= max(abs(a + b), 1.0) * _EQUAL_TOL
+
+
+@njit(cache=True)
+def _extrap_angle(a1: float, a0: float) -> float:
+    """``Angles_ExtrapInterp1`` through ``(0, a1)``, ``(-1, a0)`` at 1
+    (:func:`harness.physics.controller.pitch.angles_extrap_interp`)."""
+    if a1 == a0:
+        return a1
+    new = a0 + int((a1 - a0) / TWO_PI) * TWO_PI
+    for _ in range(10):
+        delta = a1 - new
+        if abs(delta) <= math.pi or _equal(a1, new):
+            break
+        new += math.copysign(TWO_PI, delta)
+    return a1 + (new - a1) * (1.0 - 0.0) / (-1.0 - 0.0)
+
+
+@njit(cache=True)
+def _servo_output(t, hss, yaw, yaw_rate, sp, state, row) -> int:
+    """``SrvD_CalcOutput`` of the simple laws into ``row``; ``state`` = (generator on line, off for good)."""
+    for k in range(NB):
+        row[k] = sp[S_PIT0 + k]
+    trq = 0.0
+    pwr = 0.0
+    if state[0] != 0.0 and state[1] == 0.0 and sp[S_VSCONTRL] != 0.0 and sp[S_HAS_VS] != 0.0:
+        if hss < 0.0 and not _equal(hss, 0.0):
+            return ST_MOTORING
+        if hss >= sp[S_RATED]:
+            trq = sp[S_RATED_TQ]
+        elif hss < sp[S_TRANS]:
+            trq = sp[S_K] * hss * hss
+        else:
+            trq = sp[S_SLOPE] * (hss - sp[S_SYNC])
+        pwr = trq * hss * sp[S_GEN_EFF] if trq >= 0.0 else trq * hss / sp[S_GEN_EFF]
+    row[R_GEN] = trq
+    row[R_PWR] = pwr
+    row[R_YAW] = -sp[S_YAW_SPR] * (yaw - sp[S_YAW_NEUT]) - sp[S_YAW_DAMP] * yaw_rate
+    return 0
+
+
+@njit(cache=True)
+def _servo_step(n, sp, state, yh, row) -> int:
+    """ServoDyn from ``t_n`` to ``t_n+1`` (``SrvD_UpdateStates``, then ``CalcOutput`` at ``t_n+1``) with the inputs
+    extrapolated from the history ``yh`` (2, 3) (rows ``y_n-1``, ``y_n``: HSS_Spd, Yaw, YawRate)."""
+    hss = 2.0 * yh[1, 0] - yh[0, 0]
+    yaw_rate = 2.0 * yh[1, 2] - yh[0, 2]
+    yaw = _extrap_angle(yh[1, 1], yh[0, 1])
+    dt = sp[S_DT]
+    t_n = n * dt
+    t_next = t_n + dt
+    if state[1] == 0.0:
+        if state[0] != 0.0:
+            if t_next > sp[S_TIM_OFF] or _equal(t_next, sp[S_TIM_OFF]):
+                state[1] = 1.0
+        elif t_next > sp[S_TIM_ON] or _equal(t_next, sp[S_TIM_ON]):
+            state[0] = 1.0
+    return _servo_output(t_n + dt, hss, yaw, yaw_rate, sp, state, row)
+
+
+@njit(cache=True)
+def _record_at(w_time, w_cols, t):
+    """The uniform record at ``t`` (:meth:`harness.physics.inflow.uniform.UniformWindField.record_at`)."""
+    if w_time.size == 1 or t < w_time[0]:
+        return w_cols[0].copy()
+    if t >= w_time[-1]:
+        return w_cols[-1].copy()
+    i = np.searchsorted(w_time, t, side="right")
+    alpha = (t - w_time[i - 1]) / (w_time[i] - w_time[i - 1])
+    return w_cols[i - 1] * (1.0 - alpha) + w_cols[i] * alpha
+
+
+@njit(cache=True)
+def _level(t, x, servo, has_aero, motion, wind, rotor, ab, struct, bf, bm, ext):
+    """The time level at ``t`` (:meth:`backends.kane_native.compiled.CompiledLevels.level`): ``(f, status)``.
+    ``ab`` are the AeroDyn buffers (:meth:`CompiledLevels.loop_buffers`)."""
+    pitch = servo[:NB].copy()
+    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
+        moment, f_struct, m_struct = ab
+    if has_aero:
+        omega = node_motion(x[:NDOF].copy(), x[NDOF:].copy(), pitch, *motion, pos, vel, frames, root, hub, xs,
+                            p_struct)
+        w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
+        uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, pos, inflow)
+        status = rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct, warm_phi, warm_valid,
+                             *rotor, bem_out, node_out, rotor_out, force, moment, f_struct, m_struct)
+        if status != OK:
+            return x.copy(), ST_AERO
+    ext[lay.E_GEN] = servo[R_GEN]
+    ext[lay.E_YAW] = servo[R_YAW]
+    ext[lay.E_HAS_YAW] = 1.0
+    return level_udot(x, pitch, ab[15], ab[16], has_aero, bf, bm, ext, *struct)
+
+
+@njit(cache=True)
+def _row(i, t, x, f, servo, has_aero, bf, bm, struct, outc, wind, ab, out_index, data, raw, times):
+    """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`)."""
+    n_struct = data.shape[1] - 2 - NB
+    pitch = servo[:NB].copy()
+    structural_channels(x[:NDOF].copy(), x[NDOF:].copy(), f[NDOF:].copy(), pitch, bf, bm, has_aero, struct[0],
+                        struct[1], struct[2], outc[0], outc[1], outc[2], data[i, :n_struct])
+    data[i, n_struct] = 1e-3 * servo[R_GEN]
+    data[i, n_struct + 1] = 1e-3 * servo[R_PWR]
+    for k in range(NB):
+        data[i, n_struct + 2 + k] = math.degrees(servo[k])
+    times[i] = t
+    if not has_aero:
+        return
+    rotor_out, xs, bem_out, node_out = ab[12], ab[5], ab[10], ab[11]
+    for c in range(5):
+        raw[i, c] = rotor_out[c]
+    for c in range(6):
+        raw[i, 5 + c] = rotor_out[5 + NB + c]
+    norm = math.sqrt(xs[0] * xs[0] + xs[1] * xs[1] + xs[2] * xs[2])
+    for c in range(3):
+        raw[i, 11 + c] = xs[c] / norm
+    w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
+    ref = np.empty((1, 1, 3))
+    ref[0, 0] = ref_pos
+    vel = np.empty((1, 1, 3))
+    uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, ref, vel)
+    for c in range(3):
+        raw[i, 14 + c] = vel[0, 0, c]
+    n_out = out_index.size
+    srcs = (bem_out[bem_rows.OUT_PHI], node_out[3], bem_out[bem_rows.OUT_A], bem_out[bem_rows.OUT_AP],
+            bem_out[bem_rows.OUT_CX], bem_out[bem_rows.OUT_CY], bem_out[bem_rows.OUT_W], bem_out[bem_rows.OUT_CL],
+            bem_out[bem_rows.OUT_CD], bem_out[bem_rows.OUT_CM], node_out[0], node_out[1])
+    for r in range(12):
+        for m in range(n_out):
+            raw[i, 17 + r * n_out + m] = srcs[r][out_index[m]]
+
+
+@njit(cache=True)
+def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor, ab, struct, outc, out_index,
+              data, raw, times):
+    """Steps ``n0 .. n1 - 1`` of the loop (module docstring; the last chunk ends with ``n1 = n_steps + 1``).
+
+    Compiled kernel: the whole per-step sequence in one call; splitting it would put Python back between
+    the pieces. ``st`` = (x, f, hist, servo_n, servo_next, bf, bm, bf_prev, bm_prev, ext, servo_state, y_hist,
+    row_count) is the loop's state, updated in place. Returns ``(status, n)``: 0 and ``n1``, or the failing
+    status and step."""
+    x_s, f_s, hist, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, count = st
+    rows = np.empty((2, NB + 3))
+    for n in range(n0, n1):
+        t = n * dt
+        if n % every == 0:
+            _row(count[0], t, x_s, f_s, servo, has_aero, bf, bm, struct, outc, wind, ab, out_index, data, raw, times)
+            count[0] += 1
+        if n == n_steps:
+            return 0, n + 1
+        status = _servo_step(n, sp, sstate, yh, servo_next)
+        if status != 0:
+            return status, n + 1
+        rows[0] = servo
+        rows[1] = servo_next
+        x, status = abm4_step(n, t, dt, x_s, f_s, hist, rows, bf, bm, bf_prev, bm_prev, ext, *struct)
+        if status != 0:
+            return status, n + 1
+        bf_prev[...] = bf
+        bm_prev[...] = bm
+        servo[...] = servo_next
+        f, status = _level(t + dt, x, servo, has_aero, motion, wind, rotor, ab, struct, bf, bm, ext)
+        if status != 0:
+            return (ST_AERO if status == ST_AERO else 1), n + 1
+        x_s[...] = x
+        f_s[...] = f
+        yh[0] = yh[1]
+        yh[1, 0] = sp[S_GBR] * x[NDOF + I_GEAZ]
+        yh[1, 1] = x[I_YAW]
+        yh[1, 2] = x[NDOF + I_YAW]
+    return 0, n1
