@@ -75,6 +75,20 @@ def test_compiled_equals_python_turbulent() -> None:
     assert rel < REL_TOL, f"turb_8ms_vs: {channel} differs by {rel:.2e} of its largest value"
 
 
+def test_per_step_path_equals_the_fused_loop(monkeypatch: pytest.MonkeyPatch) -> None:
+    """rated_steady runs on the fully compiled loop; the per-step loop (Python between the kernels, as for a DLL or
+    a TurbSim field) gives the same channels to 1e-10 over 1 s."""
+    import backends.kane_native.compiled as compiled
+
+    spec, case = default_spec(), get_case("rated_steady").with_sim(tmax=1.0)
+    fused = simulate(spec, case)
+    monkeypatch.setattr(compiled.compiled_step_loop, "__defaults__", (False,))
+    per_step = simulate(spec, case)
+    for name, values in fused.channels.items():
+        scale = max(float(np.max(np.abs(values))), 1e-300)
+        assert float(np.max(np.abs(per_step[name] - values))) / scale < REL_TOL, name
+
+
 def test_compiled_outputs_have_the_python_order_and_values() -> None:
     """The compiled ElastoDyn channels are the numpy function's, in its order, to 1e-12 of each channel's
     magnitude (plus 1e-9 absolute, kN/m), at a deflected, moving state with blade loads."""
