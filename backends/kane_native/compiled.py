@@ -172,16 +172,16 @@ def _measure(levels: CompiledLevels, t: float, x: np.ndarray, f: np.ndarray, ser
     return servo_inputs_at(mods.model, x[:NDOF], x[NDOF:], levels.hub_wind(t), channels)
 
 
-def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop, x: np.ndarray, f: np.ndarray,
-                servo: np.ndarray, case: Case, progress: Callable[[float, float], None] | None) -> int:
+def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop, x: np.ndarray, servo: np.ndarray,
+                case: Case, progress: Callable[[float, float], None] | None) -> int:
     """Steps 0 .. n_steps in :func:`backends.kane_native.compiled_loop.run_chunk`, one simulated second per call
     (progress in between); returns 0, or the status of the step that failed."""
     mods = levels.mods
     dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
     h0, y0, r0 = loop._y[0]
-    state = (x.copy(), f.copy(), np.zeros((4, 2 * NDOF)), servo.copy(), np.zeros(NB + 3), levels.bf, levels.bm,
-             levels.bf.copy(), levels.bm.copy(), levels.ext, np.array([mods.servo.gen_online, mods.servo.off_for_good],
-                                                                      dtype=float),
+    generator = np.array([mods.servo.gen_online, mods.servo.off_for_good], dtype=float)
+    state = (x.copy(), np.zeros(2 * NDOF), np.zeros((4, 2 * NDOF)), servo.copy(), np.zeros(NB + 3), levels.bf,
+             levels.bm, levels.bf.copy(), levels.bm.copy(), levels.ext, generator,
              np.array([[h0, y0, r0], [h0, y0, r0]]), np.zeros(1, dtype=np.int64))
     motion, wind, rotor = levels.loop_constants()
     outc = store.consts
@@ -192,7 +192,7 @@ def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop, 
         status, n = run_chunk(n, min(n + chunk, n_steps + 1), n_steps, every, dt, state, levels.has_aero,
                               servo_par, motion, wind, rotor,
                               levels.loop_buffers(), levels.struct, outc, store.out_index, store.data, store.raw,
-                              store._time)
+                              store._time, n == 0)
         if status != 0:
             return status
         if progress is not None:
@@ -215,14 +215,13 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
     x = np.ascontiguousarray(x0, dtype=float).copy()
     loop = DllServoLoop(mods.servo) if mods.servo.uses_dll else SimpleServoLoop(mods.servo, mods.model.gbr)
     servo = loop.start(x, lambda: mods.initial_measure(x[:NDOF], x[NDOF:]))
+    if fused and not loop.uses_dll and (not levels.has_aero or levels.uniform is not None):
+        loop.record(x)
+        if _fused_loop(levels, store, loop, x, servo, case, progress) == 0:
+            return store.times(), store.channels()
+        return compiled_step_loop(mods, x0, case, progress, fused=False)   # the per-step path names the error
     f = levels.level(0.0, x, servo)
     loop.record(x, lambda: _measure(levels, 0.0, x, f, servo, store))
-    if fused and not loop.uses_dll and (not levels.has_aero or levels.uniform is not None):
-        gen = (mods.servo.gen_online, mods.servo.off_for_good)
-        if _fused_loop(levels, store, loop, x, f, servo, case, progress) == 0:
-            return store.times(), store.channels()
-        mods.servo.gen_online, mods.servo.off_for_good = gen     # the per-step path names the error
-        return compiled_step_loop(mods, x0, case, progress, fused=False)
     bf_prev, bm_prev = levels.bf.copy(), levels.bm.copy()
     hist = np.zeros((4, 2 * NDOF))
     rows = np.empty((2, NB + 3))

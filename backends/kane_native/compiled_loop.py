@@ -29,11 +29,14 @@ import numpy as np
 from numba import njit
 
 from backends.kane_native import fast_layout as lay
-from backends.kane_native.compiled_motion import node_motion
-from backends.kane_native.compiled_outputs import structural_channels
-from backends.kane_native.compiled_step import abm4_step, level_udot
+from backends.kane_native.compiled_motion import node_motion_kin
+from backends.kane_native.compiled_outputs import structural_channels_kin
+from backends.kane_native.compiled_step import angle_interp, check_step, to_elastodyn
+from backends.kane_native.fast_assembly import assemble, solve
+from backends.kane_native.fast_kinematics import kinematics
 from harness.physics.aero import kernel as bem_rows
-from harness.physics.aero.rotor_kernel import OK, rotor_loads
+from harness.physics.aero.kernel import bem_kernel
+from harness.physics.aero.rotor_kernel import rotor_finish, rotor_prepare
 from harness.physics.inflow.uniform_kernel import uniform_velocity
 from harness.spec.dofs import I_GEAZ, I_YAW, NB, NDOF
 
@@ -133,34 +136,55 @@ def _record_at(w_time, w_cols, t):
 
 
 @njit(cache=True)
-def _level(t, x, servo, has_aero, motion, wind, rotor, ab, struct, bf, bm, ext):
-    """The time level at ``t`` (:meth:`backends.kane_native.compiled.CompiledLevels.level`): ``(f, status)``.
-    ``ab`` are the AeroDyn buffers (:meth:`CompiledLevels.loop_buffers`)."""
-    pitch = servo[:NB].copy()
-    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
-        moment, f_struct, m_struct = ab
-    if has_aero:
-        omega = node_motion(x[:NDOF].copy(), x[NDOF:].copy(), pitch, *motion, pos, vel, frames, root, hub, xs,
-                            p_struct)
-        w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
-        uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, pos, inflow)
-        status = rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct, warm_phi, warm_valid,
-                             *rotor, bem_out, node_out, rotor_out, force, moment, f_struct, m_struct)
-        if status != OK:
-            return x.copy(), ST_AERO
-    ext[lay.E_GEN] = servo[R_GEN]
-    ext[lay.E_YAW] = servo[R_YAW]
-    ext[lay.E_HAS_YAW] = 1.0
-    return level_udot(x, pitch, ab[15], ab[16], has_aero, bf, bm, ext, *struct)
+def _stage_inputs(tt, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0):
+    """ElastoDyn's inputs at the stage time ``tt`` (:func:`backends.kane_native.compiled_step._stage_rhs`):
+    ``(pitch, bf, bm, ext)``."""
+    s = (tt - t0) / dt
+    sc_ = min(max(s, 0.0), 1.0)
+    pitch = np.empty(NB)
+    for k in range(NB):
+        pitch[k] = angle_interp(servo[0, k], servo[1, k], sc_)
+    ext = ext0.copy()
+    ext[lay.E_GEN] = servo[0, NB] + sc_ * (servo[1, NB] - servo[0, NB])
+    ext[lay.E_YAW] = servo[0, NB + 1] + sc_ * (servo[1, NB + 1] - servo[0, NB + 1])
+    return pitch, bf_cur + s * (bf_cur - bf_prev), bm_cur + s * (bm_cur - bm_prev), ext
 
 
 @njit(cache=True)
-def _row(i, t, x, f, servo, has_aero, bf, bm, struct, outc, wind, ab, out_index, data, raw, times):
+def _level_pre(t, q, u, pitch, kin, motion, wind, rotor, ab):
+    """AeroDyn's inputs at the level: node motion, wind, BEM inputs (``rotor_prepare``)."""
+    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
+        moment, f_struct, m_struct = ab
+    _, _, _, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat = motion
+    omega = node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat,
+                            arm_mat, pos, vel, frames, root, hub, xs, p_struct)
+    w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
+    uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, pos, inflow)
+    twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
+        lump, couple_w, near, gather, hub_lump = rotor
+    return rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow, warm_phi, warm_valid, twist, curve,
+                         has_curve, nodes_const, params_const, low_tsr_fade, node_out, rotor_out)
+
+
+@njit(cache=True)
+def _level_post(rotor, ab, xe_all, ze_all, bf, bm):
+    """AeroDyn's loads from the BEM solution (``rotor_finish``) as ElastoDyn's blade loads ``bf``, ``bm``."""
+    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
+        moment, f_struct, m_struct = ab
+    twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
+        lump, couple_w, near, gather, hub_lump = rotor
+    rotor_finish(pos, root, hub, p_struct, warm_phi, warm_valid, chord, rho, interp, lump, couple_w, near, gather,
+                 hub_lump, xe_all, ze_all, bem_out, rotor_out, force, moment, f_struct, m_struct)
+    to_elastodyn(f_struct, m_struct, bf, bm)
+
+
+@njit(cache=True)
+def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times):
     """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`)."""
     n_struct = data.shape[1] - 2 - NB
     pitch = servo[:NB].copy()
-    structural_channels(x[:NDOF].copy(), x[NDOF:].copy(), f[NDOF:].copy(), pitch, bf, bm, has_aero, struct[0],
-                        struct[1], struct[2], outc[0], outc[1], outc[2], data[i, :n_struct])
+    structural_channels_kin(x[:NDOF].copy(), x[NDOF:].copy(), f[NDOF:].copy(), pitch, kin, bf, bm, has_aero,
+                            outc[0], outc[1], outc[2], data[i, :n_struct])
     data[i, n_struct] = 1e-3 * servo[R_GEN]
     data[i, n_struct + 1] = 1e-3 * servo[R_PWR]
     for k in range(NB):
@@ -194,19 +218,46 @@ def _row(i, t, x, f, servo, has_aero, bf, bm, struct, outc, wind, ab, out_index,
 
 @njit(cache=True)
 def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor, ab, struct, outc, out_index,
-              data, raw, times):
+              data, raw, times, init):
     """Steps ``n0 .. n1 - 1`` of the loop (module docstring; the last chunk ends with ``n1 = n_steps + 1``).
 
-    Compiled kernel: the whole per-step sequence in one call; splitting it would put Python back between
-    the pieces. ``st`` = (x, f, hist, servo_n, servo_next, bf, bm, bf_prev, bm_prev, ext, servo_state, y_hist,
-    row_count) is the loop's state, updated in place. Returns ``(status, n)``: 0 and ``n1``, or the failing
-    status and step."""
+    Compiled kernel: the whole per-step sequence in one call, and the structural kinematics, assembly, solve and
+    BEM kernels called from here alone (numba re-optimises every compiled function with all it calls, so each
+    heavy kernel under a helper would be compiled once more); the level is evaluated at two places (t = 0 with
+    ``init`` and after each step). ``st`` = (x, f, hist, servo_n, servo_next, bf, bm, bf_prev, bm_prev, ext,
+    servo_state, y_hist, row_count) is the loop's state, updated in place. Returns ``(status, n)``: 0 and
+    ``n1``, or the failing status and step."""
     x_s, f_s, hist, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, count = st
+    sc, bl, tw, kc, active = struct
+    base, grid, coef = rotor[5], rotor[6], rotor[7]
+    bem_out = ab[10]
     rows = np.empty((2, NB + 3))
+    kst = np.empty((3, 2 * NDOF))
+    h = dt
+    q, u = x_s[:NDOF].copy(), x_s[NDOF:].copy()
+    kin = kinematics(q, u, servo[:NB].copy(), sc, bl, tw)
+    if init:                                   # the level at t = 0
+        if has_aero:
+            ok, nodes, params, xe_all, ze_all = _level_pre(0.0, q, u, servo[:NB].copy(), kin, motion, wind, rotor, ab)
+            if not ok:
+                return ST_AERO, 0
+            bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
+            if bs >= 0:
+                return ST_AERO, 0
+            _level_post(rotor, ab, xe_all, ze_all, bf, bm)
+        ext[lay.E_GEN], ext[lay.E_YAW], ext[lay.E_HAS_YAW] = servo[R_GEN], servo[R_YAW], 1.0
+        mass, fv = assemble(q, u, kin, sc, bl, tw, kc, bf, bm, ext)
+        udot, status = solve(mass, fv, active)
+        if status != 0:
+            return 1, 0
+        f_s[:NDOF] = x_s[NDOF:]
+        f_s[NDOF:] = udot
+        bf_prev[...] = bf
+        bm_prev[...] = bm
     for n in range(n0, n1):
         t = n * dt
         if n % every == 0:
-            _row(count[0], t, x_s, f_s, servo, has_aero, bf, bm, struct, outc, wind, ab, out_index, data, raw, times)
+            _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times)
             count[0] += 1
         if n == n_steps:
             return 0, n + 1
@@ -215,17 +266,58 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
             return status, n + 1
         rows[0] = servo
         rows[1] = servo_next
-        x, status = abm4_step(n, t, dt, x_s, f_s, hist, rows, bf, bm, bf_prev, bm_prev, ext, *struct)
+        # ElastoDyn's ABM4 (RK4 for n <= 2): compiled_step.abm4_step's arithmetic
+        for r in range(3, 0, -1):
+            hist[r] = hist[r - 1]
+        hist[0] = f_s
+        n_stages = 3 if n <= 2 else 1
+        for stg in range(n_stages):
+            if n <= 2:
+                frac = 0.5 if stg < 2 else 1.0
+                xx = x_s + frac * h * (f_s if stg == 0 else kst[stg - 1])
+                tt = t + frac * h
+            else:
+                xx = x_s + (h / 24.0) * (55.0 * hist[0] - 59.0 * hist[1] + 37.0 * hist[2] - 9.0 * hist[3])
+                tt = t + h
+            pitch_s, bf_s, bm_s, ext_s = _stage_inputs(tt, t, dt, rows, bf, bm, bf_prev, bm_prev, ext)
+            qq, uu = xx[:NDOF].copy(), xx[NDOF:].copy()
+            kin_s = kinematics(qq, uu, pitch_s, sc, bl, tw)
+            mass, fv = assemble(qq, uu, kin_s, sc, bl, tw, kc, bf_s, bm_s, ext_s)
+            udot, status = solve(mass, fv, active)
+            if status != 0:
+                return 1, n + 1
+            kst[stg, :NDOF] = xx[NDOF:]
+            kst[stg, NDOF:] = udot
+        if n <= 2:
+            x = x_s + (h / 6.0) * (f_s + 2.0 * kst[0] + 2.0 * kst[1] + kst[2])
+        else:
+            x = x_s + (h / 24.0) * (9.0 * kst[0] + 19.0 * hist[0] - 5.0 * hist[1] + hist[2])
+        status = check_step(x)
         if status != 0:
             return status, n + 1
         bf_prev[...] = bf
         bm_prev[...] = bm
         servo[...] = servo_next
-        f, status = _level(t + dt, x, servo, has_aero, motion, wind, rotor, ab, struct, bf, bm, ext)
+        # the level at t_n+1
+        q, u = x[:NDOF].copy(), x[NDOF:].copy()
+        pitch = servo[:NB].copy()
+        kin = kinematics(q, u, pitch, sc, bl, tw)
+        if has_aero:
+            ok, nodes, params, xe_all, ze_all = _level_pre(t + dt, q, u, pitch, kin, motion, wind, rotor, ab)
+            if not ok:
+                return ST_AERO, n + 1
+            bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
+            if bs >= 0:
+                return ST_AERO, n + 1
+            _level_post(rotor, ab, xe_all, ze_all, bf, bm)
+        ext[lay.E_GEN], ext[lay.E_YAW], ext[lay.E_HAS_YAW] = servo[R_GEN], servo[R_YAW], 1.0
+        mass, fv = assemble(q, u, kin, sc, bl, tw, kc, bf, bm, ext)
+        udot, status = solve(mass, fv, active)
         if status != 0:
-            return (ST_AERO if status == ST_AERO else 1), n + 1
+            return 1, n + 1
         x_s[...] = x
-        f_s[...] = f
+        f_s[:NDOF] = x[NDOF:]
+        f_s[NDOF:] = udot
         yh[0] = yh[1]
         yh[1, 0] = sp[S_GBR] * x[NDOF + I_GEAZ]
         yh[1, 1] = x[I_YAW]

@@ -22,7 +22,7 @@ from numba import njit
 from backends.kane_native.fast_kinematics import kinematics
 from harness.spec.dofs import I_BLADE0, NB
 
-__all__ = ["node_motion"]
+__all__ = ["node_motion", "node_motion_kin"]
 
 
 @njit(cache=True, inline="always")
@@ -120,6 +120,14 @@ def node_motion(q, u, pitch, sc, bl, tw, hub_rad, span_mesh, phi_m, psi_m, dphi_
     structural blade nodes); returns the rotor speed ``omega_H . c1`` (rad/s). ``w_mat`` (N, M) and ``arm_mat``
     (3, N, M) are :class:`harness.physics.mapping.Line2MotionMap`'s ``matrix`` and ``arm_matrices``."""
     kin = kinematics(q, u, pitch, sc, bl, tw)
+    return node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat,
+                           pos_out, vel_out, frames_out, root_out, hub_out, xs_out, p_struct_out)
+
+
+@njit(cache=True)
+def node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat,
+                    pos_out, vel_out, frames_out, root_out, hub_out, xs_out, p_struct_out):
+    """:func:`node_motion` with the kinematics ``kin`` of the state given (a :class:`KinArrays`)."""
     nd, nm = w_mat.shape[0], w_mat.shape[1]
     rot = np.empty((3, 3))
     fr = np.empty((3, 3))

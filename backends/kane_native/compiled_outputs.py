@@ -16,7 +16,7 @@ from backends.kane_native.fast_kinematics import kinematics
 from backends.kane_native.model import KaneModel
 from harness.spec.dofs import DOF_NAMES, I_DRTR, I_GEAZ, I_YAW, NB, NDOF
 
-__all__ = ["STRUCT_NAMES", "output_constants", "structural_channels"]
+__all__ = ["STRUCT_NAMES", "output_constants", "structural_channels", "structural_channels_kin"]
 
 _MOTION = ("OoPDefl1", "IPDefl1", "TipDzb1", "TipDxb1", "TipDyb1", "OoPDefl2", "IPDefl2", "OoPDefl3", "IPDefl3",
            "TTDspFA", "TTDspSS", "TTDspAx", "NacYaw", "Azimuth", "RotSpeed", "LSSTipVxa", "LSSGagVxa", "GenSpeed",
@@ -185,6 +185,12 @@ def structural_channels(q, u, udot, pitch, bf, bm, has_blade_loads, sc, bl, tw, 
     """Every channel of :data:`STRUCT_NAMES` at ``(q, u)`` with ``du/dt = udot``, blade pitch ``pitch`` and the
     blade loads ``bf``, ``bm`` (B, M, 3) per unit length (ElastoDyn basis) into ``out``."""
     kin = kinematics(q, u, pitch, sc, bl, tw)
+    structural_channels_kin(q, u, udot, pitch, kin, bf, bm, has_blade_loads, c, m_bn, m_tn, out)
+
+
+@njit(cache=True)
+def structural_channels_kin(q, u, udot, pitch, kin, bf, bm, has_blade_loads, c, m_bn, m_tn, out):
+    """:func:`structural_channels` with the kinematics ``kin`` of the state given (a :class:`KinArrays`)."""
     _motion(q, u, pitch, kin, c, out)
     frc_rot, mom_rot = _rotor(u, udot, kin, c, m_bn, bf, bm, has_blade_loads, out)
     _tower(udot, kin, c, m_tn, frc_rot, mom_rot, out)

@@ -24,7 +24,7 @@ from backends.kane_native import fast_layout as lay
 from backends.kane_native.fast_assembly import rhs
 from harness.spec.dofs import I_BLADE0, I_DRTR, I_GEAZ, I_TFA1, I_TSS1, NB, NDOF
 
-__all__ = ["abm4_step", "level_udot"]
+__all__ = ["abm4_step", "angle_interp", "check_step", "level_udot", "to_elastodyn"]
 
 TWO_PI = 2.0 * math.pi
 _EQUAL_TOL = 50.0 * float(np.finfo(np.float64).eps)
@@ -37,7 +37,7 @@ def _equal(a: float, b: float) -> bool:
 
 
 @njit(cache=True)
-def _angle_interp(a_n: float, a_next: float, s: float) -> float:
+def angle_interp(a_n: float, a_next: float, s: float) -> float:
     """``Angles_ExtrapInterp1`` through ``(1, a_next)`` and ``(0, a_n)`` at ``s``
     (:func:`harness.physics.controller.pitch.elastodyn_pitch_input`)."""
     if a_next == a_n:
@@ -61,7 +61,7 @@ def _stage_rhs(tt, xx, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, sc
     sc_ = min(max(s, 0.0), 1.0)
     pitch = np.empty(NB)
     for k in range(NB):
-        pitch[k] = _angle_interp(servo[0, k], servo[1, k], sc_)
+        pitch[k] = angle_interp(servo[0, k], servo[1, k], sc_)
     ext = ext0.copy()
     ext[lay.E_GEN] = servo[0, NB] + sc_ * (servo[1, NB] - servo[0, NB])
     ext[lay.E_YAW] = servo[0, NB + 1] + sc_ * (servo[1, NB + 1] - servo[0, NB + 1])
@@ -98,17 +98,32 @@ def abm4_step(n, t, dt, x, f_n, hist, servo, bf_cur, bm_cur, bf_prev, bm_prev, e
         x_new = x + (h / 24.0) * (9.0 * fp + 19.0 * f0 - 5.0 * f1 + f2)
     if status != 0:
         return x_new, 1
+    return x_new, check_step(x_new)
+
+
+@njit(cache=True)
+def check_step(x_new) -> int:
+    """The azimuth wrap (``ED_UpdateStates``) on ``x_new`` in place, then the status of the checks (0, 2, 3)."""
     if x_new[I_GEAZ] + x_new[I_DRTR] >= TWO_PI:
         x_new[I_GEAZ] = x_new[I_GEAZ] - TWO_PI
     for i in range(2 * NDOF):
         if not math.isfinite(x_new[i]):
-            return x_new, 2
+            return 2
     if max(abs(x_new[I_TFA1]), abs(x_new[I_TSS1])) > 100.0:
-        return x_new, 3
+        return 3
     for i in range(I_BLADE0, NDOF):
         if abs(x_new[i]) > 200.0:
-            return x_new, 3
-    return x_new, 0
+            return 3
+    return 0
+
+
+@njit(cache=True)
+def to_elastodyn(f_iec, m_iec, bf, bm) -> None:
+    """AeroDyn's mapped loads (IEC ``(x, y, z)``) as ElastoDyn's blade loads ``(x, z, -y)`` into ``bf``, ``bm``."""
+    for k in range(bf.shape[0]):
+        for n in range(bf.shape[1]):
+            bf[k, n, 0], bf[k, n, 1], bf[k, n, 2] = f_iec[k, n, 0], f_iec[k, n, 2], -f_iec[k, n, 1]
+            bm[k, n, 0], bm[k, n, 1], bm[k, n, 2] = m_iec[k, n, 0], m_iec[k, n, 2], -m_iec[k, n, 1]
 
 
 @njit(cache=True)
@@ -117,10 +132,7 @@ def level_udot(x, pitch, f_iec, m_iec, has_aero, bf, bm, ext, sc, bl, tw, kc, ac
     ``has_aero`` the blade loads ``bf``, ``bm`` (B, M, 3) are first set from AeroDyn's mapped loads ``f_iec``,
     ``m_iec`` (IEC ``(x, y, z)`` -> ElastoDyn ``(x, z, -y)``)."""
     if has_aero:
-        for k in range(bf.shape[0]):
-            for n in range(bf.shape[1]):
-                bf[k, n, 0], bf[k, n, 1], bf[k, n, 2] = f_iec[k, n, 0], f_iec[k, n, 2], -f_iec[k, n, 1]
-                bm[k, n, 0], bm[k, n, 1], bm[k, n, 2] = m_iec[k, n, 0], m_iec[k, n, 2], -m_iec[k, n, 1]
+        to_elastodyn(f_iec, m_iec, bf, bm)
     udot, status = rhs(x[:NDOF].copy(), x[NDOF:].copy(), pitch, sc, bl, tw, kc, bf, bm, ext, active)
     out = np.empty(2 * NDOF)
     out[:NDOF] = x[NDOF:]

@@ -38,7 +38,7 @@ from harness.physics.aero.kernel import bem_kernel
 from harness.physics.aero.rotor import RotorAero
 from harness.physics.mapping import LineToPointMap
 
-__all__ = ["RotorKernelData", "rotor_loads"]
+__all__ = ["RotorKernelData", "rotor_finish", "rotor_loads", "rotor_prepare"]
 
 #: ``status`` of :func:`rotor_loads` on success; any other value: redo the step with the numpy path for the error
 OK = -1
@@ -286,13 +286,32 @@ def rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct,
     ``f_struct``, ``m_struct`` (B, M, 3) the mapped loads per unit length at the structural nodes. ``warm_phi``,
     ``warm_valid`` (B N,) the warm start (updated in place). Returns :data:`OK`, :data:`BAD_INPUT` or the BEM
     kernel's failing node (flat index)."""
+    ok, nodes, params, xe_all, ze_all = rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow,
+                                                      warm_phi, warm_valid, twist, curve, has_curve, nodes_const,
+                                                      params_const, low_tsr_fade, node_out, rotor_out)
+    if not ok:
+        return BAD_INPUT
+    status, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
+    if status >= 0:
+        return status
+    rotor_finish(pos, root, hub, p_struct, warm_phi, warm_valid, chord, rho, interp, lump, couple_w, near, gather,
+                 hub_lump, xe_all, ze_all, bem_out, rotor_out, force, moment, f_struct, m_struct)
+    return OK
+
+
+@njit(cache=True)
+def rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow, warm_phi, warm_valid, twist, curve,
+                  has_curve, nodes_const, params_const, low_tsr_fade, node_out, rotor_out):
+    """The BEM kernel's inputs of :func:`rotor_loads`: ``(ok, nodes, params, x_e, z_e)``; ``rotor_out[:5]`` and
+    the skew azimuths are set."""
     nb, nn = pos.shape[0], pos.shape[1]
     nodes = nodes_const.copy()
     xe_all = np.empty((nb, nn, 3))
     ze_all = np.empty((nb, nn, 3))
+    params = params_const.copy()
     if not _node_inputs(pos, vel, frames, root, pitch, hub, xs, inflow, twist, curve, has_curve, nodes, xe_all,
                         ze_all, node_out):
-        return BAD_INPUT
+        return False, nodes, params, xe_all, ze_all
     psi = np.empty(nb)
     v_dot_x, chi0 = _disk(inflow, vel, xs, root, psi)
     r_max = 0.0
@@ -308,15 +327,21 @@ def rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct,
             nodes[kernel.NODE_PHI_PREV, c] = warm_phi[c]
             nodes[kernel.NODE_VALID_PREV, c] = warm_valid[c]
     tsr = omega * r_max / v_dot_x if v_dot_x != 0.0 else 0.0
-    params = params_const.copy()
     params[kernel.PAR_CHI0] = chi0
     params[kernel.PAR_W_TSR] = _low_tsr_weight(tsr, TSR_FADE[0], TSR_FADE[1]) if low_tsr_fade else 1.0
-    status, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
-    if status >= 0:
-        return status
     rotor_out[0], rotor_out[1], rotor_out[2], rotor_out[3], rotor_out[4] = v_dot_x, chi0, tsr, r_max, omega
     for k in range(nb):
         rotor_out[5 + k] = psi[k]
+    return True, nodes, params, xe_all, ze_all
+
+
+@njit(cache=True)
+def rotor_finish(pos, root, hub, p_struct, warm_phi, warm_valid, chord, rho, interp, lump, couple_w, near, gather,
+                 hub_lump, xe_all, ze_all, bem_out, rotor_out, force, moment, f_struct, m_struct):
+    """The loads of :func:`rotor_loads` from the BEM solution ``bem_out``: line loads, the warm start, the mapped
+    loads and the hub loads."""
+    nb, nn = pos.shape[0], pos.shape[1]
+    for k in range(nb):
         for j in range(nn):
             c = k * nn + j
             w = bem_out[kernel.OUT_W, c]
@@ -331,7 +356,6 @@ def rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct,
             warm_valid[c] = bem_out[kernel.OUT_VALID, c]
     _map_loads(pos, force, moment, p_struct, interp, lump, couple_w, near, gather, f_struct, m_struct)
     _hub_loads(hub_lump, force, moment, pos, hub, rotor_out[5 + nb:11 + nb])
-    return OK
 
 
 @njit(cache=True)
