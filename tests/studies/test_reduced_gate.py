@@ -4,9 +4,9 @@ Stored numbers live in ``reference/reduced/`` (:mod:`harness.studies.loss_of_dyn
 
 * ``short_run.json``: a 20 s reduced run, recomputed here to 1e-6;
 * ``short_study.json``: the short study (full, reduced and kicked reduced model over 50 s of
-  ``rated_steady``, about 45 s of CPU, several minutes on a loaded 2-core machine), re-run under ``nightly``
-  and compared number by number to 1e-6; its findings are checked on the fresh numbers. The default run
-  checks the reduced model's part of the findings (the side-to-side motion is not excited) on the 20 s run;
+  ``rated_steady``, about 95 s on a quiet 2-core machine), re-run by the default run and compared number by
+  number to 1e-6; its findings are checked on the fresh numbers (the reduced model's part of them, the
+  side-to-side motion not excited, also on the 20 s run);
 * ``study.json``: every number of ``reports/loss_of_dynamics.json``; the whole study (13 runs of 100 s,
   about 10 min) is repeated under ``nightly`` and its findings are checked on the fresh numbers.
 
@@ -86,7 +86,6 @@ def test_short_reduced_run_matches_stored_numbers() -> None:
 
 
 @pytest.mark.gate
-@pytest.mark.nightly
 def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
     """The short study run now gives every number of short_study.json (1e-6 relative)."""
     diff = golden.compare(short_numbers, golden.load("short_study.json"), rtol=1e-6, atol=1e-9)
@@ -94,7 +93,6 @@ def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
 
 
 @pytest.mark.gate
-@pytest.mark.nightly
 def test_short_study_states_the_findings(short_numbers: dict) -> None:
     """The findings of the paper's section 4 hold on the short study run now (no tower-rotation run)."""
     _assert_findings(short_numbers, tower_rotation=False)
