@@ -31,7 +31,7 @@ from numba import njit
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.compiled_motion import node_motion_kin
 from backends.kane_native.compiled_outputs import structural_channels_kin
-from backends.kane_native.compiled_step import angle_interp, check_step, to_elastodyn
+from backends.kane_native.compiled_step import angle_interp, check_step, equal_reals, to_elastodyn
 from backends.kane_native.fast_assembly import assemble, solve
 from backends.kane_native.fast_kinematics import kinematics
 from harness.physics.aero import kernel as bem_rows
@@ -42,8 +42,6 @@ from harness.spec.dofs import I_GEAZ, I_YAW, NB, NDOF
 
 __all__ = ["run_chunk", "servo_parameters"]
 
-TWO_PI = 2.0 * math.pi
-_EQUAL_TOL = 50.0 * float(np.finfo(np.float64).eps)
 R_GEN, R_YAW, R_PWR = NB, NB + 1, NB + 2
 # servo parameter layout
 (S_VSCONTRL, S_GEN_EFF, S_YAW_SPR, S_YAW_DAMP, S_YAW_NEUT, S_TIM_ON, S_TIM_OFF, S_HAS_VS, S_RATED, S_RATED_TQ,
@@ -61,24 +59,6 @@ def servo_parameters(servo, gbr: float) -> np.ndarray:  # noqa: ANN001 - harness
                      servo.tim_gen_of, vs is not None, *law, abs(float(gbr)), servo.dt, *servo.pit_neut], dtype=float)
 
 
-@njit(cache=True)
-def _equal(a: float, b: float) -> bool:
-    return abs(a - b) <= max(abs(a + b), 1.0) * _EQUAL_TOL
-
-
-@njit(cache=True)
-def _extrap_angle(a1: float, a0: float) -> float:
-    """``Angles_ExtrapInterp1`` through ``(0, a1)``, ``(-1, a0)`` at 1
-    (:func:`harness.physics.controller.pitch.angles_extrap_interp`)."""
-    if a1 == a0:
-        return a1
-    new = a0 + int((a1 - a0) / TWO_PI) * TWO_PI
-    for _ in range(10):
-        delta = a1 - new
-        if abs(delta) <= math.pi or _equal(a1, new):
-            break
-        new += math.copysign(TWO_PI, delta)
-    return a1 + (new - a1) * (1.0 - 0.0) / (-1.0 - 0.0)
 
 
 @njit(cache=True)
@@ -89,7 +69,7 @@ def _servo_output(t, hss, yaw, yaw_rate, sp, state, row) -> int:
     trq = 0.0
     pwr = 0.0
     if state[0] != 0.0 and state[1] == 0.0 and sp[S_VSCONTRL] != 0.0 and sp[S_HAS_VS] != 0.0:
-        if hss < 0.0 and not _equal(hss, 0.0):
+        if hss < 0.0 and not equal_reals(hss, 0.0):
             return ST_MOTORING
         if hss >= sp[S_RATED]:
             trq = sp[S_RATED_TQ]
@@ -110,15 +90,15 @@ def _servo_step(n, sp, state, yh, row) -> int:
     extrapolated from the history ``yh`` (2, 3) (rows ``y_n-1``, ``y_n``: HSS_Spd, Yaw, YawRate)."""
     hss = 2.0 * yh[1, 0] - yh[0, 0]
     yaw_rate = 2.0 * yh[1, 2] - yh[0, 2]
-    yaw = _extrap_angle(yh[1, 1], yh[0, 1])
+    yaw = angle_interp(yh[0, 1], yh[1, 1], 2.0)   # extrapolated through t_n-1 (0) and t_n (1) to t_n+1
     dt = sp[S_DT]
     t_n = n * dt
     t_next = t_n + dt
     if state[1] == 0.0:
         if state[0] != 0.0:
-            if t_next > sp[S_TIM_OFF] or _equal(t_next, sp[S_TIM_OFF]):
+            if t_next > sp[S_TIM_OFF] or equal_reals(t_next, sp[S_TIM_OFF]):
                 state[1] = 1.0
-        elif t_next > sp[S_TIM_ON] or _equal(t_next, sp[S_TIM_ON]):
+        elif t_next > sp[S_TIM_ON] or equal_reals(t_next, sp[S_TIM_ON]):
             state[0] = 1.0
     return _servo_output(t_n + dt, hss, yaw, yaw_rate, sp, state, row)
 

@@ -24,14 +24,14 @@ from backends.kane_native import fast_layout as lay
 from backends.kane_native.fast_assembly import rhs
 from harness.spec.dofs import I_BLADE0, I_DRTR, I_GEAZ, I_TFA1, I_TSS1, NB, NDOF
 
-__all__ = ["abm4_step", "angle_interp", "check_step", "level_udot", "to_elastodyn"]
+__all__ = ["abm4_step", "angle_interp", "check_step", "equal_reals", "level_udot", "to_elastodyn"]
 
 TWO_PI = 2.0 * math.pi
 _EQUAL_TOL = 50.0 * float(np.finfo(np.float64).eps)
 
 
 @njit(cache=True)
-def _equal(a: float, b: float) -> bool:
+def equal_reals(a: float, b: float) -> bool:
     """``EqualRealNos`` (:func:`harness.physics.controller.pitch.equal_real_nos`)."""
     return abs(a - b) <= max(abs(a + b), 1.0) * _EQUAL_TOL
 
@@ -45,7 +45,7 @@ def angle_interp(a_n: float, a_next: float, s: float) -> float:
     new = a_n + int((a_next - a_n) / TWO_PI) * TWO_PI
     for _ in range(10):
         delta = a_next - new
-        if abs(delta) <= math.pi or _equal(a_next, new):
+        if abs(delta) <= math.pi or equal_reals(a_next, new):
             break
         new += math.copysign(TWO_PI, delta)
     return a_next + (new - a_next) * (s - 1.0) / (0.0 - 1.0)
