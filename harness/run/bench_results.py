@@ -23,6 +23,7 @@ from typing import Any
 
 from harness.atomicio import atomic_write
 from harness.errors import KanewtError
+from harness.run.bench_suite import read_json_file
 
 __all__ = ["SCHEMA", "REGRESSION_THRESHOLD", "RowChange", "check_result", "result_path", "save_result",
            "stored_results", "load_result", "previous_result", "latest_result", "compare_results",
@@ -98,13 +99,7 @@ def stored_results(folder: Path) -> list[Path]:
 
 def load_result(path: Path) -> dict[str, Any]:
     """Read and check one result file."""
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise KanewtError(f"{path}: bench result not found") from None
-    except json.JSONDecodeError as exc:
-        raise KanewtError(f"{path}:{exc.lineno}: invalid JSON: {exc.msg}") from None
-    return check_result(doc, str(path))
+    return check_result(read_json_file(path, "bench result"), str(path))
 
 
 def _same_machine(folder: Path, fingerprint: str, exclude: Path | None) -> list[tuple[Path, dict[str, Any]]]:

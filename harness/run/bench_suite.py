@@ -75,14 +75,20 @@ def stored_runs(folder: Path) -> list[Path]:
     return sorted(folder.glob("bench-*.json"))
 
 
+def read_json_file(path: Path, what: str) -> Any:
+    """The JSON document of ``path``; a missing file or invalid JSON is a :class:`KanewtError` naming the file
+    (and the line) and ``what`` it should have been."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise KanewtError(f"{path}: {what} not found") from None
+    except json.JSONDecodeError as exc:
+        raise KanewtError(f"{path}:{exc.lineno}: invalid {what} JSON: {exc.msg}") from None
+
+
 def load_bench(path: Path) -> dict[str, Any]:
     """A pytest-benchmark JSON document (``benchmarks`` list required)."""
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise KanewtError(f"{path}: benchmark file not found") from None
-    except json.JSONDecodeError as exc:
-        raise KanewtError(f"{path}:{exc.lineno}: invalid benchmark JSON: {exc.msg}") from None
+    doc = read_json_file(path, "benchmark file")
     if not isinstance(doc, dict) or not isinstance(doc.get("benchmarks"), list):
         raise KanewtError(f"{path}: not a pytest-benchmark JSON file (no 'benchmarks' list)")
     return doc
