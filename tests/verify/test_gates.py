@@ -11,10 +11,10 @@ ROSCO/turbulence cases, the whole 10 s of rigid_rated_aero); checks whose window
 (20..100 s) are evaluated by the ``nightly`` variants, which simulate the full case. A case of the tolerance
 file is a built-in case or, by name, a reference of the library with its ``case.json``
 (:func:`harness.results.library.find_case`: the shared ``../shared/reference/openfast/<case>/case.json`` with
-its wind, DLL input and Cp files). A pair is skipped, with the reason, when the tolerance file declares
-nothing for the backend on that case, when the case's reference folder is absent (no ``../shared``), when
-the case calls ROSCO and ROSCO is not installed (an external program; any other error fails), or when the
-backend cannot run the case yet (``NotImplementedError``). A backend package that fails to load because of
+its wind, DLL input and Cp files). The pairs are the (backend, case) pairs the tolerance file declares checks
+for; one is skipped, with the reason, only when the case's reference folder is absent (no ``../shared``) or
+the case calls ROSCO and ROSCO is not installed (external programs); any other error fails, a backend that
+cannot run a declared case (``NotImplementedError``) too. A backend package that fails to load because of
 kanewt's own code fails :func:`test_every_backend_package_loads` (a missing external program may still leave
 it out). Run all of them with ``pytest -m gate``.
 """
@@ -45,7 +45,8 @@ from harness.verify.tolerances import load_tolerances
 Simulated = Callable[[str, str, float], Result]
 
 TOL = load_tolerances()
-PAIRS = [(b, c) for b in sorted(available_backends()) for c in sorted(TOL.cases)]
+#: Every (registered backend, case) the tolerance file declares checks for: a pair without checks is no gate.
+PAIRS = [(b, c) for b in sorted(available_backends()) for c in sorted(TOL.cases) if TOL.case(c).checks_for(b)]
 IDS = [f"{b}-{c}" for b, c in PAIRS]
 #: The default-run pairs; those the tolerance file leaves to the nightly run (``nightly_only``) carry its marker.
 CI_PAIRS = [pytest.param(b, c, id=f"{b}-{c}", marks=[pytest.mark.nightly] if TOL.case(c).ci_gate_is_nightly(b) else [])
@@ -80,10 +81,11 @@ def _run(backend: str, case_name: str, tmax: float, simulated: Simulated) -> Res
         return found
     try:
         return simulated(backend, case_name, tmax)
-    except Exception as exc:  # noqa: BLE001 - only NotImplementedError becomes a skip
+    except Exception as exc:  # noqa: BLE001 - a declared pair must run: "unsupported" fails as well
         status, message = classify_exception(exc)
         if status == "unsupported":
-            return f"{backend} cannot run {case_name} yet: {message}"
+            pytest.fail(f"the tolerance file declares checks of {backend} on {case_name}, but it cannot run it: "
+                        f"{message}")
         raise
 
 
