@@ -31,7 +31,7 @@ from numba import njit
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.compiled_motion import node_motion_kin
 from backends.kane_native.compiled_outputs import structural_channels_kin
-from backends.kane_native.compiled_step import angle_interp, check_step, equal_reals, to_elastodyn
+from backends.kane_native.compiled_step import angle_interp, check_step, equal_reals, stage_inputs, to_elastodyn
 from backends.kane_native.fast_assembly import assemble, solve
 from backends.kane_native.fast_kinematics import kinematics
 from harness.physics.aero import kernel as bem_rows
@@ -113,21 +113,6 @@ def _record_at(w_time, w_cols, t):
     i = np.searchsorted(w_time, t, side="right")
     alpha = (t - w_time[i - 1]) / (w_time[i] - w_time[i - 1])
     return w_cols[i - 1] * (1.0 - alpha) + w_cols[i] * alpha
-
-
-@njit(cache=True)
-def _stage_inputs(tt, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0):
-    """ElastoDyn's inputs at the stage time ``tt`` (:func:`backends.kane_native.compiled_step._stage_rhs`):
-    ``(pitch, bf, bm, ext)``."""
-    s = (tt - t0) / dt
-    sc_ = min(max(s, 0.0), 1.0)
-    pitch = np.empty(NB)
-    for k in range(NB):
-        pitch[k] = angle_interp(servo[0, k], servo[1, k], sc_)
-    ext = ext0.copy()
-    ext[lay.E_GEN] = servo[0, NB] + sc_ * (servo[1, NB] - servo[0, NB])
-    ext[lay.E_YAW] = servo[0, NB + 1] + sc_ * (servo[1, NB + 1] - servo[0, NB + 1])
-    return pitch, bf_cur + s * (bf_cur - bf_prev), bm_cur + s * (bm_cur - bm_prev), ext
 
 
 @njit(cache=True)
@@ -259,7 +244,7 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
             else:
                 xx = x_s + (h / 24.0) * (55.0 * hist[0] - 59.0 * hist[1] + 37.0 * hist[2] - 9.0 * hist[3])
                 tt = t + h
-            pitch_s, bf_s, bm_s, ext_s = _stage_inputs(tt, t, dt, rows, bf, bm, bf_prev, bm_prev, ext)
+            pitch_s, bf_s, bm_s, ext_s = stage_inputs(tt, t, dt, rows, bf, bm, bf_prev, bm_prev, ext)
             qq, uu = xx[:NDOF].copy(), xx[NDOF:].copy()
             kin_s = kinematics(qq, uu, pitch_s, sc, bl, tw)
             mass, fv = assemble(qq, uu, kin_s, sc, bl, tw, kc, bf_s, bm_s, ext_s)

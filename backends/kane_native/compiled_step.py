@@ -24,7 +24,8 @@ from backends.kane_native import fast_layout as lay
 from backends.kane_native.fast_assembly import rhs
 from harness.spec.dofs import I_BLADE0, I_DRTR, I_GEAZ, I_TFA1, I_TSS1, NB, NDOF
 
-__all__ = ["abm4_step", "angle_interp", "check_step", "equal_reals", "level_udot", "to_elastodyn"]
+__all__ = ["abm4_step", "angle_interp", "check_step", "equal_reals", "level_udot", "stage_inputs",
+           "to_elastodyn"]
 
 TWO_PI = 2.0 * math.pi
 _EQUAL_TOL = 50.0 * float(np.finfo(np.float64).eps)
@@ -52,11 +53,11 @@ def angle_interp(a_n: float, a_next: float, s: float) -> float:
 
 
 @njit(cache=True)
-def _stage_rhs(tt, xx, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, sc, bl, tw, kc, active):
-    """``dx/dt`` (2 NDOF,) at stage time ``tt`` and state ``xx`` and the mass-matrix status.
-
-    ``servo`` (2, 3 + 2): rows ``out_n``, ``out_n+1`` with the pitch per blade, ``GenTrq`` and ``YawMom``;
-    ``ext0`` the loads' flags (:mod:`.fast_layout` ``E_*``)."""
+def stage_inputs(tt, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0):
+    """ElastoDyn's inputs at the stage time ``tt`` of the step from ``t0`` (length ``dt``): ``(pitch, bf, bm,
+    ext)``. ``servo`` (2, 3 + 2): rows ``out_n``, ``out_n+1`` with the pitch per blade, ``GenTrq`` and ``YawMom``,
+    interpolated within the step (pitch by ``Angles_ExtrapInterp1``); the blade loads extrapolated linearly
+    through ``(t0 - dt, *_prev)`` and ``(t0, *_cur)``; ``ext0`` the loads' flags (:mod:`.fast_layout` ``E_*``)."""
     s = (tt - t0) / dt
     sc_ = min(max(s, 0.0), 1.0)
     pitch = np.empty(NB)
@@ -65,8 +66,14 @@ def _stage_rhs(tt, xx, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, sc
     ext = ext0.copy()
     ext[lay.E_GEN] = servo[0, NB] + sc_ * (servo[1, NB] - servo[0, NB])
     ext[lay.E_YAW] = servo[0, NB + 1] + sc_ * (servo[1, NB + 1] - servo[0, NB + 1])
-    bf = bf_cur + s * (bf_cur - bf_prev)
-    bm = bm_cur + s * (bm_cur - bm_prev)
+    return pitch, bf_cur + s * (bf_cur - bf_prev), bm_cur + s * (bm_cur - bm_prev), ext
+
+
+@njit(cache=True)
+def _stage_rhs(tt, xx, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, sc, bl, tw, kc, active):
+    """``dx/dt`` (2 NDOF,) at stage time ``tt`` and state ``xx`` and the mass-matrix status, with the inputs of
+    :func:`stage_inputs`."""
+    pitch, bf, bm, ext = stage_inputs(tt, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0)
     udot, status = rhs(xx[:NDOF].copy(), xx[NDOF:].copy(), pitch, sc, bl, tw, kc, bf, bm, ext, active)
     out = np.empty(2 * NDOF)
     out[:NDOF] = xx[NDOF:]
