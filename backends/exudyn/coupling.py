@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from backends.exudyn import frames
+from backends.exudyn.servo import records_at
 from harness.errors import CaseError
 from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
 from harness.physics.controller.simple_vs import (
@@ -167,12 +168,7 @@ class StepLoads:
         n_out = 0 if self.aero is None else len(self.aero.out_nodes)
         units = {**aero_output_units(n_out), **GENERATOR_UNITS, **INFLOW_UNITS}
         ch: dict[str, np.ndarray] = {}
-        rows = []
-        for t in times:
-            r = self.records.get(round(float(t), 9))
-            if r is None:
-                raise RuntimeError(f"exudyn: no load record at t = {t:.4f} s")
-            rows.append(r)
+        rows = records_at(self.records, times, "load")
         for name in keys:
             if name in units:
                 ch[name] = np.array([r[name] for r in rows])

@@ -241,11 +241,18 @@ class ExudynServo:
 
     def channels(self, times: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, str]]:
         """``BldPitch1..3``, ``BlPitchC1..3``, ``GenTq``, ``GenPwr`` at the output ``times``."""
-        rows = []
-        for t in times:
-            r = self.records.get(round(float(t), 9))
-            if r is None:
-                raise RuntimeError(f"exudyn: no ServoDyn record at t = {t:.4f} s")
-            rows.append(r)
+        rows = records_at(self.records, times, "ServoDyn")
         names = list(rows[0])
         return {nm: np.array([r[nm] for r in rows]) for nm in names}, {nm: PITCH_UNITS[nm] for nm in names}
+
+
+def records_at(records: dict[float, dict[str, float]], times: np.ndarray, what: str) -> list[dict[str, float]]:
+    """The per-step records (keyed by time rounded to 1e-9 s) at the output ``times``; a missing one is a
+    RuntimeError naming ``what`` and the time (a bug of the step hooks, never bad input)."""
+    rows = []
+    for t in times:
+        r = records.get(round(float(t), 9))
+        if r is None:
+            raise RuntimeError(f"exudyn: no {what} record at t = {t:.4f} s")
+        rows.append(r)
+    return rows
