@@ -23,14 +23,16 @@ the Python path, which raises the error that names what failed.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.checks import check_state
-from backends.kane_native.compiled_loop import run_chunk, servo_parameters
+from backends.kane_native.compiled_loop import ST_AERO, run_chunk, servo_parameters
 from backends.kane_native.compiled_motion import node_motion
+from backends.kane_native.compiled_outputs import STRUCT_NAMES
 from backends.kane_native.compiled_rows import RowStore
 from backends.kane_native.compiled_step import abm4_step, level_udot
 from backends.kane_native.servo_io import servo_inputs_at
@@ -38,7 +40,7 @@ from backends.kane_native.servo_loop import R_GEN, R_YAW, DllServoLoop, SimpleSe
 from harness.errors import SimulationError
 from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.rotor_kernel import OK, RotorKernelData, rotor_loads
-from harness.physics.controller.avrswap import ServoInputs
+from harness.physics.controller.avrswap import N_U, U_HOR_WIND_V, U_WIND_DIR, U_YAW_ANGLE, U_YAW_ERR, ServoInputs
 from harness.physics.inflow.uniform_kernel import uniform_constants, uniform_velocity
 from harness.spec.cases import Case
 from harness.spec.dofs import NB, NDOF
@@ -172,33 +174,84 @@ def _measure(levels: CompiledLevels, t: float, x: np.ndarray, f: np.ndarray, ser
     return servo_inputs_at(mods.model, x[:NDOF], x[NDOF:], levels.hub_wind(t), channels)
 
 
-def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop, x: np.ndarray, servo: np.ndarray,
-                case: Case, progress: Callable[[float, float], None] | None) -> int:
+def _loop_state(levels: CompiledLevels, x: np.ndarray, servo: np.ndarray, history: np.ndarray) -> tuple:
+    """The state tuple of :func:`backends.kane_native.compiled_loop.run_chunk` at t = 0 (``history`` its ``y_hist``)."""
+    servo_dyn = levels.mods.servo
+    generator = np.array([servo_dyn.gen_online, servo_dyn.off_for_good], dtype=float)
+    return (x.copy(), np.zeros(2 * NDOF), np.zeros((4, 2 * NDOF)), servo.copy(), np.zeros(NB + 3), levels.bf,
+            levels.bm, levels.bf.copy(), levels.bm.copy(), levels.ext, generator, history, np.zeros(1, dtype=np.int64),
+            np.zeros(len(STRUCT_NAMES)), np.zeros(N_U), np.zeros(3))
+
+
+def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop | DllServoLoop, x: np.ndarray,
+                servo: np.ndarray, case: Case, progress: Callable[[float, float], None] | None) -> int:
     """Steps 0 .. n_steps in :func:`backends.kane_native.compiled_loop.run_chunk`, one simulated second per call
-    (progress in between); returns 0, or the status of the step that failed."""
+    (progress in between), or with a DLL one step per call and ServoDyn in between (:func:`_dll_steps`); returns 0,
+    or the status of the step that failed (without a DLL; with one the error is raised)."""
     mods = levels.mods
     dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
-    h0, y0, r0 = loop._y[0]
-    generator = np.array([mods.servo.gen_online, mods.servo.off_for_good], dtype=float)
-    state = (x.copy(), np.zeros(2 * NDOF), np.zeros((4, 2 * NDOF)), servo.copy(), np.zeros(NB + 3), levels.bf,
-             levels.bm, levels.bf.copy(), levels.bm.copy(), levels.ext, generator,
-             np.array([[h0, y0, r0], [h0, y0, r0]]), np.zeros(1, dtype=np.int64))
+    history = np.zeros((2, 3)) if loop.uses_dll else np.array([loop._y[0], loop._y[0]])
+    state = _loop_state(levels, x, servo, history)
     motion, wind, rotor = levels.loop_constants()
-    outc = store.consts
+    args = (levels.has_aero, servo_parameters(mods.servo, mods.model.gbr, mods.model.params.azim_b1_up), motion, wind,
+            rotor, levels.loop_buffers(), levels.struct, store.consts, store.out_index, store.data, store.raw,
+            store._time)
+    if loop.uses_dll:
+        _dll_steps(levels, loop, state, args, case, progress)
+        store.n = int(state[12][0])
+        return 0
     chunk = max(1, int(round(1.0 / dt)))
-    servo_par = servo_parameters(mods.servo, mods.model.gbr)
     n = 0
     while n <= n_steps:
-        status, n = run_chunk(n, min(n + chunk, n_steps + 1), n_steps, every, dt, state, levels.has_aero,
-                              servo_par, motion, wind, rotor,
-                              levels.loop_buffers(), levels.struct, outc, store.out_index, store.data, store.raw,
-                              store._time, n == 0)
+        status, n = run_chunk(n, min(n + chunk, n_steps + 1), n_steps, every, dt, state, *args, n == 0)
         if status != 0:
             return status
         if progress is not None:
             progress(min(n, n_steps) * dt, case.sim.tmax)
-    store.n = int(state[-1][0])
+    store.n = int(state[12][0])
     return 0
+
+
+def _measured(state: tuple) -> np.ndarray:
+    """ServoDyn's inputs at the chunk's last level (``run_chunk``'s ``meas`` with the hub wind mapped as
+    ``Custom_IfW_to_SrvD`` maps it, :meth:`ServoInputs.with_wind`)."""
+    y = state[14].copy()
+    vel_x, vel_y = float(state[15][0]), float(state[15][1])
+    wind_dir = math.atan2(vel_y, vel_x)
+    y[U_WIND_DIR], y[U_HOR_WIND_V], y[U_YAW_ERR] = wind_dir, math.hypot(vel_x, vel_y), wind_dir - y[U_YAW_ANGLE]
+    return y
+
+
+def _dll_steps(levels: CompiledLevels, loop: DllServoLoop, state: tuple, args: tuple, case: Case,
+               progress: Callable[[float, float], None] | None) -> None:
+    """The loop with a controller DLL: ServoDyn's step (one DLL call per ``DLL_DT``) on the measured inputs as
+    vectors, then one structural step and level in :func:`run_chunk`; a failed step raises its error."""
+    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    report = max(1, int(round(1.0 / dt)))
+    servo_next = state[4]
+    status, _ = run_chunk(0, 0, n_steps, every, dt, state, *args, True)
+    if status != 0:
+        _raise_dll(levels, status, state, 0, 0.0)
+    loop.record_vector(_measured(state))
+    for n in range(n_steps + 1):
+        if n < n_steps:
+            servo_next[...] = loop.step_vector()
+        status, _ = run_chunk(n, n + 1, n_steps, every, dt, state, *args, False)
+        if status != 0:
+            _raise_dll(levels, status, state, n + 1, (n + 1) * dt)
+        if n < n_steps:
+            loop.record_vector(_measured(state))
+        if progress is not None and ((n + 1) % report == 0 or n == n_steps):
+            progress(min(n + 1, n_steps) * dt, case.sim.tmax)
+
+
+def _raise_dll(levels: CompiledLevels, status: int, state: tuple, n: int, t: float) -> None:
+    """The error of a failed step of :func:`_dll_steps` (the per-step path's, where it can be named)."""
+    x = state[0]
+    if status == ST_AERO:
+        levels._aero(t, x, state[4][:NB].copy())       # names the node and the reason
+        raise SimulationError(f"kane_native: AeroDyn's compiled evaluation failed at t = {t:.4f} s")
+    _raise_step(levels.mods, status, x, n, t)
 
 
 def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - CoupledModules
@@ -214,9 +267,14 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
     store = RowStore(mods, levels, n_steps // every + 1)
     x = np.ascontiguousarray(x0, dtype=float).copy()
     loop = DllServoLoop(mods.servo) if mods.servo.uses_dll else SimpleServoLoop(mods.servo, mods.model.gbr)
-    servo = loop.start(x, lambda: mods.initial_measure(x[:NDOF], x[NDOF:]))
-    if fused and not loop.uses_dll and (not levels.has_aero or levels.uniform is not None):
-        loop.record(x)
+    fuse = fused and (not levels.has_aero or levels.uniform is not None)
+    if fuse and loop.uses_dll:
+        servo = loop.start_vector(mods.initial_measure(x[:NDOF], x[NDOF:]).as_vector())
+    else:
+        servo = loop.start(x, lambda: mods.initial_measure(x[:NDOF], x[NDOF:]))
+    if fuse:
+        if not loop.uses_dll:
+            loop.record(x)
         if _fused_loop(levels, store, loop, x, servo, case, progress) == 0:
             return store.times(), store.channels()
         return compiled_step_loop(mods, x0, case, progress, fused=False)   # the per-step path names the error

@@ -30,33 +30,37 @@ from numba import njit
 
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.compiled_motion import node_motion_kin
-from backends.kane_native.compiled_outputs import structural_channels_kin
+from backends.kane_native.compiled_outputs import STRUCT_NAMES, structural_channels_kin
 from backends.kane_native.compiled_step import angle_interp, check_step, equal_reals, stage_inputs, to_elastodyn
 from backends.kane_native.fast_assembly import assemble, solve
 from backends.kane_native.fast_kinematics import kinematics
 from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.kernel import bem_kernel
 from harness.physics.aero.rotor_kernel import rotor_finish, rotor_prepare
+from harness.physics.controller import avrswap as sw
 from harness.physics.inflow.uniform_kernel import uniform_velocity
-from harness.spec.dofs import I_GEAZ, I_YAW, NB, NDOF
+from harness.spec.dofs import I_DRTR, I_GEAZ, I_YAW, NB, NDOF
 
 __all__ = ["run_chunk", "servo_parameters"]
 
 R_GEN, R_YAW, R_PWR = NB, NB + 1, NB + 2
 # servo parameter layout
 (S_VSCONTRL, S_GEN_EFF, S_YAW_SPR, S_YAW_DAMP, S_YAW_NEUT, S_TIM_ON, S_TIM_OFF, S_HAS_VS, S_RATED, S_RATED_TQ,
- S_K, S_SYNC, S_SLOPE, S_TRANS, S_GBR, S_DT, S_PIT0) = range(17)
+ S_K, S_SYNC, S_SLOPE, S_TRANS, S_GBR, S_DT, S_DLL, S_AZ_B1, S_PIT0) = range(19)
 #: status of a chunk: 0 fine; 1-3 :func:`abm4_step`'s; 4 a node the BEM or the mapping refused; 5 motoring
 ST_AERO, ST_MOTORING = 4, 5
 
 
-def servo_parameters(servo, gbr: float) -> np.ndarray:  # noqa: ANN001 - harness ServoDyn without a DLL
-    """ServoDyn's constants for :func:`run_chunk` (``S_*`` layout), from a :class:`ServoDyn` without a DLL."""
+def servo_parameters(servo, gbr: float, azim_b1_up: float = 0.0) -> np.ndarray:  # noqa: ANN001 - harness ServoDyn
+    """ServoDyn's constants for :func:`run_chunk` (``S_*`` layout), from a :class:`ServoDyn`: with a DLL only
+    ``S_DLL`` (1), ``S_GBR`` and ``S_AZ_B1`` (``AzimB1Up``, rad) are used (the DLL's inputs are measured, ServoDyn runs
+    between the chunks)."""
     vs = servo.simple_vs
     law = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0) if vs is None else (vs.rated_speed, vs.rated_torque, vs.rgn2k,
                                                              vs.sync_speed, vs.slope, vs.transition_speed)
     return np.array([servo.vscontrl, servo.gen_eff, servo.yaw_spr, servo.yaw_damp, servo.yaw_neut, servo.tim_gen_on,
-                     servo.tim_gen_of, vs is not None, *law, abs(float(gbr)), servo.dt, *servo.pit_neut], dtype=float)
+                     servo.tim_gen_of, vs is not None, *law, abs(float(gbr)), servo.dt, servo.uses_dll, azim_b1_up,
+                     *servo.pit_neut], dtype=float)
 
 
 
@@ -103,6 +107,43 @@ def _servo_step(n, sp, state, yh, row) -> int:
     return _servo_output(t_n + dt, hss, yaw, yaw_rate, sp, state, row)
 
 
+#: ServoDyn's inputs from ElastoDyn's channels (kN, kN m; deg/s^2 for the IMU; m/s^2): (U_* entry, channel index,
+#: factor to SI) as ``servo_io.servo_inputs_at`` maps them
+_DLL_LOADS = np.array([(sw.U_ROT_PWR, STRUCT_NAMES.index("RotPwr"), 0),
+                       (sw.U_LSS_TIP_MXA, STRUCT_NAMES.index("RotTorq"), 0),
+                       *((sw.U_ROOT_MYC + k, STRUCT_NAMES.index(f"RootMyc{k + 1}"), 0) for k in range(NB)),
+                       *((sw.U_ROOT_MXC + k, STRUCT_NAMES.index(f"RootMxc{k + 1}"), 0) for k in range(NB)),
+                       *((getattr(sw, "U_" + nm.upper()), STRUCT_NAMES.index(ch), 0) for nm, ch in (
+                           ("lss_tip_mya", "LSSTipMya"), ("lss_tip_mza", "LSSTipMza"), ("lss_tip_mys", "LSSTipMys"),
+                           ("lss_tip_mzs", "LSSTipMzs"), ("yaw_br_myn", "YawBrMyn"), ("yaw_br_mzn", "YawBrMzn"),
+                           ("lss_shft_fxa", "LSShftFxa"), ("lss_shft_fys", "LSShftFys"),
+                           ("lss_shft_fzs", "LSShftFzs"))),
+                       (sw.U_YAW_BR_TAXP, STRUCT_NAMES.index("YawBrTAxp"), 1),
+                       (sw.U_YAW_BR_TAYP, STRUCT_NAMES.index("YawBrTAyp"), 1),
+                       *((getattr(sw, "U_NCIMU_RA" + a.upper() + "S"), STRUCT_NAMES.index(f"NcIMURA{a}s"), 2)
+                         for a in "xyz")], dtype=np.int64)
+TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def _dll_measure(x, servo, sp, chan, meas):
+    """ServoDyn's inputs at the level (``servo_io.servo_inputs_at`` without the wind: ``U_*`` layout into ``meas``)
+    from the state ``x``, ServoDyn's outputs ``servo`` and ElastoDyn's channels ``chan`` at the level."""
+    meas[:] = 0.0
+    for k in range(NB):
+        meas[sw.U_BL_PITCH + k] = servo[k]
+    meas[sw.U_HSS_SPD] = sp[S_GBR] * x[NDOF + I_GEAZ]
+    meas[sw.U_ROT_SPEED] = x[NDOF + I_GEAZ] + x[NDOF + I_DRTR]
+    meas[sw.U_YAW] = meas[sw.U_YAW_ANGLE] = x[I_YAW]
+    meas[sw.U_YAW_RATE] = x[NDOF + I_YAW]
+    meas[sw.U_LSS_TIP_PXA] = ((x[I_GEAZ] + x[I_DRTR]) + sp[S_AZ_B1] + 0.5 * math.pi) % TWO_PI
+    d2r = math.pi / 180.0
+    for r in range(_DLL_LOADS.shape[0]):
+        kind = _DLL_LOADS[r, 2]
+        value = chan[_DLL_LOADS[r, 1]]
+        meas[_DLL_LOADS[r, 0]] = value * 1e3 if kind == 0 else (value if kind == 1 else value * d2r)
+
+
 @njit(cache=True)
 def _record_at(w_time, w_cols, t):
     """The uniform record at ``t`` (:meth:`harness.physics.inflow.uniform.UniformWindField.record_at`)."""
@@ -144,12 +185,42 @@ def _level_post(rotor, ab, xe_all, ze_all, bf, bm):
 
 
 @njit(cache=True)
-def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times):
-    """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`)."""
+def _channels(x, f, kin, servo, has_aero, bf, bm, outc, out):
+    """ElastoDyn's output channels at the level into ``out`` (``structural_channels_kin``)."""
+    structural_channels_kin(x[:NDOF].copy(), x[NDOF:].copy(), f[NDOF:].copy(), servo[:NB].copy(), kin, bf, bm,
+                            has_aero, outc[0], outc[1], outc[2], out)
+
+
+@njit(cache=True)
+def _hub_wind(t, has_aero, wind, hub, out):
+    """InflowWind at the moving hub ``hub`` (the apex of the level) into ``out`` (3,), zero without aerodynamics."""
+    out[:] = 0.0
+    if has_aero:
+        w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
+        vel = np.empty((1, 1, 3))
+        uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, hub.reshape(1, 1, 3),
+                         vel)
+        out[:] = vel[0, 0]
+
+
+@njit(cache=True)
+def _dll_level(t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w):
+    """With a DLL, ServoDyn's inputs at the level: ElastoDyn's channels into ``chan``, the measured inputs into
+    ``meas`` (:func:`_dll_measure`) and the hub wind into ``hub_w``."""
+    _channels(x, f, kin, servo, has_aero, bf, bm, outc, chan)
+    _dll_measure(x, servo, sp, chan, meas)
+    _hub_wind(t, has_aero, wind, ab[4], hub_w)
+
+
+@njit(cache=True)
+def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times, chan, have_chan):
+    """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`); ElastoDyn's channels
+    copied from ``chan`` when ``have_chan`` (the DLL's measurement computed them at this level)."""
     n_struct = data.shape[1] - 2 - NB
-    pitch = servo[:NB].copy()
-    structural_channels_kin(x[:NDOF].copy(), x[NDOF:].copy(), f[NDOF:].copy(), pitch, kin, bf, bm, has_aero,
-                            outc[0], outc[1], outc[2], data[i, :n_struct])
+    if have_chan:
+        data[i, :n_struct] = chan
+    else:
+        _channels(x, f, kin, servo, has_aero, bf, bm, outc, data[i, :n_struct])
     data[i, n_struct] = 1e-3 * servo[R_GEN]
     data[i, n_struct + 1] = 1e-3 * servo[R_PWR]
     for k in range(NB):
@@ -190,9 +261,13 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
     BEM kernels called from here alone (numba re-optimises every compiled function with all it calls, so each
     heavy kernel under a helper would be compiled once more); the level is evaluated at two places (t = 0 with
     ``init`` and after each step). ``st`` = (x, f, hist, servo_n, servo_next, bf, bm, bf_prev, bm_prev, ext,
-    servo_state, y_hist, row_count) is the loop's state, updated in place. Returns ``(status, n)``: 0 and
-    ``n1``, or the failing status and step."""
-    x_s, f_s, hist, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, count = st
+    servo_state, y_hist, row_count, chan, meas, hub_wind) is the loop's state, updated in place. With a DLL
+    (``sp[S_DLL]``) ``servo_next`` is the caller's (ServoDyn runs between the chunks, one step per chunk) and every
+    level (t = 0 with ``init``, then ``t_n+1``) leaves ServoDyn's measured inputs in ``chan``, ``meas`` and
+    ``hub_wind`` (:func:`_dll_level`). Returns ``(status, n)``: 0 and ``n1``, or the failing status and step (the
+    state ``x`` then holds the failed step's result when there is one)."""
+    x_s, f_s, hist, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, count, chan, meas, hub_w = st
+    dll = sp[S_DLL] != 0.0
     sc, bl, tw, kc, active = struct
     base, grid, coef = rotor[5], rotor[6], rotor[7]
     bem_out = ab[10]
@@ -219,16 +294,20 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         f_s[NDOF:] = udot
         bf_prev[...] = bf
         bm_prev[...] = bm
+        if dll:
+            _dll_level(0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
     for n in range(n0, n1):
         t = n * dt
         if n % every == 0:
-            _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times)
+            _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times,
+                 chan, dll)
             count[0] += 1
         if n == n_steps:
             return 0, n + 1
-        status = _servo_step(n, sp, sstate, yh, servo_next)
-        if status != 0:
-            return status, n + 1
+        if not dll:
+            status = _servo_step(n, sp, sstate, yh, servo_next)
+            if status != 0:
+                return status, n + 1
         rows[0] = servo
         rows[1] = servo_next
         # ElastoDyn's ABM4 (RK4 for n <= 2): compiled_step.abm4_step's arithmetic
@@ -259,6 +338,7 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
             x = x_s + (h / 24.0) * (9.0 * kst[0] + 19.0 * hist[0] - 5.0 * hist[1] + hist[2])
         status = check_step(x)
         if status != 0:
+            x_s[...] = x
             return status, n + 1
         bf_prev[...] = bf
         bm_prev[...] = bm
@@ -270,19 +350,23 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         if has_aero:
             ok, nodes, params, xe_all, ze_all = _level_pre(t + dt, q, u, pitch, kin, motion, wind, rotor, ab)
             if not ok:
+                x_s[...] = x
                 return ST_AERO, n + 1
             bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
             if bs >= 0:
+                x_s[...] = x
                 return ST_AERO, n + 1
             _level_post(rotor, ab, xe_all, ze_all, bf, bm)
         ext[lay.E_GEN], ext[lay.E_YAW], ext[lay.E_HAS_YAW] = servo[R_GEN], servo[R_YAW], 1.0
         mass, fv = assemble(q, u, kin, sc, bl, tw, kc, bf, bm, ext)
         udot, status = solve(mass, fv, active)
+        x_s[...] = x
         if status != 0:
             return 1, n + 1
-        x_s[...] = x
         f_s[:NDOF] = x[NDOF:]
         f_s[NDOF:] = udot
+        if dll:
+            _dll_level(t + dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
         yh[0] = yh[1]
         yh[1, 0] = sp[S_GBR] * x[NDOF + I_GEAZ]
         yh[1, 1] = x[I_YAW]

@@ -17,8 +17,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from harness.physics.controller.avrswap import ServoInputs
-from harness.physics.controller.coupling import LooseServoCoupling
+from harness.physics.controller.avrswap import N_U, ServoInputs
+from harness.physics.controller.coupling import LooseServoCoupling, extrapolate_vector
 from harness.physics.controller.pitch import angles_extrap_interp
 from harness.physics.controller.servo import ServoDyn
 from harness.physics.controller.servodyn import ServoOutputs
@@ -88,13 +88,22 @@ class SimpleServoLoop:
 
 
 class DllServoLoop:
-    """ServoDyn with a controller DLL: :class:`LooseServoCoupling` with its outputs as rows; the inputs are
-    measured by the caller's ``measure()`` (they need ElastoDyn's output channels)."""
+    """ServoDyn with a controller DLL.
+
+    With ServoInputs (the per-step loop): :class:`LooseServoCoupling` with its outputs as rows, the inputs measured
+    by the caller's ``measure()`` (they need ElastoDyn's output channels). With vectors (the compiled loop,
+    :meth:`start_vector`, :meth:`record_vector`, :meth:`step_vector`): the same sequence on the inputs as vectors
+    (:meth:`ServoInputs.as_vector`), extrapolated by :func:`extrapolate_vector`, no ServoInputs per step.
+    """
 
     uses_dll = True
 
     def __init__(self, servo: ServoDyn) -> None:
         self.cpl = LooseServoCoupling(servo)
+        self.servo, self.dt = servo, servo.dt
+        self._y = np.zeros((2, N_U))
+        self._started = False
+        self.n = 0
 
     def start(self, x0: np.ndarray, measure: Callable[[], ServoInputs]) -> np.ndarray:
         return servo_row(self.cpl.start(measure()))
@@ -105,3 +114,25 @@ class DllServoLoop:
     def step(self) -> np.ndarray:
         return servo_row(self.cpl.step())
 
+    def start_vector(self, y_init: np.ndarray) -> np.ndarray:
+        """ServoDyn's outputs at t = 0 (the DLL's first call) from ``y_init`` (:meth:`LooseServoCoupling.start`)."""
+        self._started, self.n = False, 0
+        return servo_row(self.servo.calc_output_vector(0.0, y_init))
+
+    def record_vector(self, y: np.ndarray) -> None:
+        """ElastoDyn's outputs at t = 0, then at ``t_n+1`` (:meth:`LooseServoCoupling.record`)."""
+        if not self._started:
+            self._y[0] = self._y[1] = y
+            self._started = True
+            return
+        self._y[0] = self._y[1]
+        self._y[1] = y
+        self.n += 1
+
+    def step_vector(self) -> np.ndarray:
+        """ServoDyn's update from ``t_n`` to ``t_n+1`` (the DLL call at ``t_n+1`` with ``2 y_n - y_n-1``) and its
+        outputs at ``t_n+1`` (:meth:`LooseServoCoupling.step`)."""
+        u_next = extrapolate_vector(self._y[1], self._y[0])
+        t_n = self.n * self.dt
+        self.servo.update_states_vector(t_n, u_next)
+        return servo_row(self.servo.calc_output_vector(t_n + self.dt, u_next))

@@ -48,11 +48,11 @@ from typing import Protocol
 
 import numpy as np
 
-from harness.physics.controller.avrswap import ServoInputs
+from harness.physics.controller.avrswap import U_ANGLES, ServoInputs
 from harness.physics.controller.pitch import angles_extrap_interp, elastodyn_pitch_input
 from harness.physics.controller.servodyn import ServoOutputs
 
-__all__ = ["extrapolate_inputs", "interpolate_outputs", "LooseServoCoupling", "ServoModule"]
+__all__ = ["extrapolate_inputs", "extrapolate_vector", "interpolate_outputs", "LooseServoCoupling", "ServoModule"]
 
 
 class ServoModule(Protocol):
@@ -94,6 +94,15 @@ def extrapolate_inputs(y_n: ServoInputs, y_prev: ServoInputs) -> ServoInputs:
     changes["bl_pitch"] = tuple(angles_extrap_interp(x, y, 0.0, -1.0, 1.0)
                                 for x, y in zip(a["bl_pitch"], b["bl_pitch"], strict=True))
     return ServoInputs(**changes)  # type: ignore[arg-type]
+
+
+def extrapolate_vector(y_n: np.ndarray, y_prev: np.ndarray) -> np.ndarray:
+    """:func:`extrapolate_inputs` of the inputs as vectors (:meth:`ServoInputs.as_vector`): ``2 y_n - y_prev`` per
+    entry, the angles (``U_ANGLES``) through :func:`angles_extrap_interp`; the same numbers."""
+    u = 2.0 * y_n - y_prev
+    for i in U_ANGLES:
+        u[i] = angles_extrap_interp(float(y_n[i]), float(y_prev[i]), 0.0, -1.0, 1.0)
+    return u
 
 
 def _lerp(a: float | None, b: float | None, s: float) -> float | None:

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.errors import SimulationError
-from harness.physics.controller.avrswap import ServoInputs
+from harness.physics.controller.avrswap import U_HSS_SPD, U_YAW, U_YAW_RATE, ServoInputs
 from harness.physics.controller.errors import ControllerError
 from harness.physics.controller.pitch import equal_real_nos
 from harness.physics.controller.servodyn import BladedInterface, ServoOutputs, calculate_elec_pwr
@@ -109,17 +109,22 @@ class ServoDyn:
 
     def calc_output(self, t: float, u: ServoInputs) -> ServoOutputs:
         """``SrvD_CalcOutput`` at ``t`` with the inputs ``u`` at ``t`` (the DLL's first call happens here)."""
+        return self.calc_output_vector(t, u.as_vector())
+
+    def calc_output_vector(self, t: float, u: np.ndarray) -> ServoOutputs:
+        """:meth:`calc_output` with the inputs as a vector (:meth:`ServoInputs.as_vector`)."""
         if self.dll is not None:
-            out = self.dll.calc_output(t, u)
+            out = self.dll.calc_output_vector(t, u)
         else:
             nb = self.pit_neut.size
             out = ServoOutputs(t, self.pit_neut.copy(), np.zeros(nb), None, None, None, self.yaw_neut, 0.0, None,
                                np.zeros(nb))
         if self.vscontrl != 5:
-            trq, pwr = self._simple_torque(t, u.hss_spd)
+            trq, pwr = self._simple_torque(t, float(u[U_HSS_SPD]))
             out = replace(out, gen_trq=trq, elec_pwr=pwr)
         if out.yaw_mom is None:
-            out = replace(out, yaw_mom=-self.yaw_spr * (u.yaw - self.yaw_neut) - self.yaw_damp * u.yaw_rate)
+            yaw, yaw_rate = float(u[U_YAW]), float(u[U_YAW_RATE])
+            out = replace(out, yaw_mom=-self.yaw_spr * (yaw - self.yaw_neut) - self.yaw_damp * yaw_rate)
         return out
 
     def generator_torque(self, t: float, hss_spd: float) -> tuple[float, float]:
@@ -136,10 +141,15 @@ class ServoDyn:
         trq = self.simple_vs.law_torque(hss_spd)
         return trq, calculate_elec_pwr(trq, hss_spd, self.gen_eff)
 
-    def update_states(self, t: float, u_next: ServoInputs) -> bool:
-        """``SrvD_UpdateStates`` from ``t`` to ``t + DT``; True when the DLL was called."""
+    def update_states(self, t: float, u_next: ServoInputs | None) -> bool:
+        """``SrvD_UpdateStates`` from ``t`` to ``t + DT``; True when the DLL was called (``u_next`` may be None
+        without a DLL)."""
+        return self.update_states_vector(t, None if u_next is None else u_next.as_vector())
+
+    def update_states_vector(self, t: float, u_next: np.ndarray | None) -> bool:
+        """:meth:`update_states` with the inputs as a vector (:meth:`ServoInputs.as_vector`)."""
         t_next = t + self.dt
-        called = self.dll.update_states(t, u_next) if self.dll is not None else False
+        called = self.dll.update_states_vector(t, u_next) if self.dll is not None else False
         if not self.off_for_good:                        # Torque_UpdateStates, GenTiStr = GenTiStp = True
             if self.gen_online:
                 self.off_for_good = t_next > self.tim_gen_of or equal_real_nos(t_next, self.tim_gen_of)

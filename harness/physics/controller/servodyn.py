@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.physics.controller.avrswap import ServoInputs, fill_avrswap, retrieve_avrswap
+from harness.physics.controller.avrswap import U_HSS_SPD, U_YAW, U_YAW_RATE, ServoInputs, SwapFill, retrieve_avrswap
 from harness.physics.controller.bladed import EXAVRSWAP_SIZE, BladedDLL
 from harness.physics.controller.errors import ControllerError
 from harness.physics.controller.pitch import BladePitchFilter, dll_pitch_demand, equal_real_nos, pitch_command
@@ -165,6 +165,7 @@ class BladedInterface:
         self.settings = s
         self.dll_dt = s.comm_interval
         self.dll = BladedDLL(s.library, s.proc_name, swap_size=EXAVRSWAP_SIZE, private_copy=s.private_copy)
+        self._fill = SwapFill(s, self.dll.swap.size, self.dll_dt)
         nb = s.num_blades
         init = np.array(s.bl_pitch_init, dtype=float)
         self.state = DllState(bl_pitch_com=init.copy(), prev_bl_pitch=init.copy(), bl_airfoil_com=np.zeros(nb))
@@ -184,6 +185,10 @@ class BladedInterface:
     # -- DLL_controller_call ---------------------------------------------------------------------------------------
     def call_dll(self, t: float, u: ServoInputs) -> bool:
         """Call the DLL at ``t`` if a communication instant is due (``DLL_controller_call``); True if called."""
+        return self.call_dll_vector(t, u.as_vector())
+
+    def call_dll_vector(self, t: float, u: np.ndarray) -> bool:
+        """:meth:`call_dll` with the inputs as a vector (:meth:`ServoInputs.as_vector`)."""
         if not equal_real_nos(t - self.dll_dt, self.last_time_called):
             if self.first_warn:
                 log.warning("%s: t = %.4f s is not a DLL_DT step after the last call (%.4f s); using the last "
@@ -194,7 +199,7 @@ class BladedInterface:
         st = self.state
         st.prev_bl_pitch = st.bl_pitch_com.copy()
         self.last_time_called = t
-        fill_avrswap(self.dll, self.settings, st, t, u, self.dll_dt)
+        self._fill.fill(self.dll, st, t, u)
         self.dll.call(self.settings.in_file, self.settings.root_name)
         self.calls += 1
         for warning in retrieve_avrswap(self.dll, self.settings, st):
@@ -207,9 +212,13 @@ class BladedInterface:
     # -- SrvD_CalcOutput -------------------------------------------------------------------------------------------
     def calc_output(self, t: float, u: ServoInputs) -> ServoOutputs:
         """ServoDyn's outputs at ``t`` from the inputs ``u`` at ``t`` (the first call also initialises the DLL)."""
+        return self.calc_output_vector(t, u.as_vector())
+
+    def calc_output_vector(self, t: float, u: np.ndarray) -> ServoOutputs:
+        """:meth:`calc_output` with the inputs as a vector (:meth:`ServoInputs.as_vector`)."""
         s, st = self.settings, self.state
         if not st.initialized:
-            self.call_dll(t, u)
+            self.call_dll_vector(t, u)
         gen_trq = elec_pwr = None
         if s.vscontrl == 5:
             gen_trq, elec_pwr = self._torque(u)
@@ -224,13 +233,13 @@ class BladedInterface:
         return ServoOutputs(t, pitch, rate, gen_trq, elec_pwr, yaw_mom, yaw_pos, yaw_rate, brake,
                             st.bl_airfoil_com.copy())
 
-    def _torque(self, u: ServoInputs) -> tuple[float, float]:
+    def _torque(self, u: np.ndarray) -> tuple[float, float]:
         if not self.gen_online or self.off_for_good or self.state.gen_state == 0:
             return 0.0, 0.0
         trq = self.state.gen_trq
-        return trq, calculate_elec_pwr(trq, u.hss_spd, self.settings.gen_eff)
+        return trq, calculate_elec_pwr(trq, float(u[U_HSS_SPD]), self.settings.gen_eff)
 
-    def _yaw(self, t: float, u: ServoInputs) -> tuple[float | None, float | None, float | None]:
+    def _yaw(self, t: float, u: np.ndarray) -> tuple[float | None, float | None, float | None]:
         s, st = self.settings, self.state
         if s.ycmode == 5 and st.override_yaw_rate_with_torque:
             return st.yaw_torque_demand, None, None
@@ -242,14 +251,18 @@ class BladedInterface:
             return None, None, None
         if s.yaw_spr is None or s.yaw_damp is None:
             return None, pos, rate
-        return -s.yaw_spr * (u.yaw - pos) - s.yaw_damp * (u.yaw_rate - rate), pos, rate
+        return -s.yaw_spr * (float(u[U_YAW]) - pos) - s.yaw_damp * (float(u[U_YAW_RATE]) - rate), pos, rate
 
     # -- SrvD_UpdateStates -----------------------------------------------------------------------------------------
     def update_states(self, t: float, u_next: ServoInputs) -> bool:
         """Advance ServoDyn from ``t`` to ``t + DT`` with the inputs at ``t + DT``; True if the DLL was called."""
+        return self.update_states_vector(t, u_next.as_vector())
+
+    def update_states_vector(self, t: float, u_next: np.ndarray) -> bool:
+        """:meth:`update_states` with the inputs as a vector (:meth:`ServoInputs.as_vector`)."""
         s = self.settings
         t_next = t + s.dt
-        called = self.call_dll(t_next, u_next)
+        called = self.call_dll_vector(t_next, u_next)
         self._update_generator(t_next)
         if s.ycmode == 5 and not self.state.override_yaw_rate_with_torque:
             self.yaw_pos_com_int += self.state.yaw_rate_com * s.dt
