@@ -233,16 +233,14 @@ def _dll_steps(levels: CompiledLevels, loop: DllServoLoop, state: tuple, args: t
     if status != 0:
         _raise_dll(levels, status, state, 0, 0.0)
     loop.record_vector(_measured(state))
-    for n in range(n_steps + 1):
-        if n < n_steps:
-            servo_next[...] = loop.step_vector()
+    for n in range(n_steps):
+        servo_next[...] = loop.step_vector()
         status, _ = run_chunk(n, n + 1, n_steps, every, dt, state, *args, False)
         if status != 0:
             _raise_dll(levels, status, state, n + 1, (n + 1) * dt)
-        if n < n_steps:
-            loop.record_vector(_measured(state))
-        if progress is not None and ((n + 1) % report == 0 or n == n_steps):
-            progress(min(n + 1, n_steps) * dt, case.sim.tmax)
+        loop.record_vector(_measured(state))
+        if progress is not None and ((n + 1) % report == 0 or n + 1 == n_steps):
+            progress((n + 1) * dt, case.sim.tmax)
 
 
 def _raise_dll(levels: CompiledLevels, status: int, state: tuple, n: int, t: float) -> None:

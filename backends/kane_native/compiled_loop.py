@@ -262,10 +262,11 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
     heavy kernel under a helper would be compiled once more); the level is evaluated at two places (t = 0 with
     ``init`` and after each step). ``st`` = (x, f, hist, servo_n, servo_next, bf, bm, bf_prev, bm_prev, ext,
     servo_state, y_hist, row_count, chan, meas, hub_wind) is the loop's state, updated in place. With a DLL
-    (``sp[S_DLL]``) ``servo_next`` is the caller's (ServoDyn runs between the chunks, one step per chunk) and every
-    level (t = 0 with ``init``, then ``t_n+1``) leaves ServoDyn's measured inputs in ``chan``, ``meas`` and
-    ``hub_wind`` (:func:`_dll_level`). Returns ``(status, n)``: 0 and ``n1``, or the failing status and step (the
-    state ``x`` then holds the failed step's result when there is one)."""
+    (``sp[S_DLL]``) ``servo_next`` is the caller's (ServoDyn runs between the chunks, one step per chunk, ``n1 <=
+    n_steps``), every level (t = 0 with ``init``, then ``t_n+1``) leaves ServoDyn's measured inputs in ``chan``,
+    ``meas`` and ``hub_wind`` (:func:`_dll_level`) and writes its output row itself (so that a chunk need not
+    recompute the kinematics of its first state). Returns ``(status, n)``: 0 and ``n1``, or the failing status and
+    step (the state ``x`` then holds the failed step's result when there is one)."""
     x_s, f_s, hist, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, count, chan, meas, hub_w = st
     dll = sp[S_DLL] != 0.0
     sc, bl, tw, kc, active = struct
@@ -274,8 +275,9 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
     rows = np.empty((2, NB + 3))
     kst = np.empty((3, 2 * NDOF))
     h = dt
-    q, u = x_s[:NDOF].copy(), x_s[NDOF:].copy()
-    kin = kinematics(q, u, servo[:NB].copy(), sc, bl, tw)
+    if init or not dll:                        # with a DLL the last call's level wrote its row already
+        q, u = x_s[:NDOF].copy(), x_s[NDOF:].copy()
+        kin = kinematics(q, u, servo[:NB].copy(), sc, bl, tw)
     if init:                                   # the level at t = 0
         if has_aero:
             ok, nodes, params, xe_all, ze_all = _level_pre(0.0, q, u, servo[:NB].copy(), kin, motion, wind, rotor, ab)
@@ -296,11 +298,14 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         bm_prev[...] = bm
         if dll:
             _dll_level(0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
+            _row(count[0], 0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times,
+                 chan, True)
+            count[0] += 1
     for n in range(n0, n1):
         t = n * dt
-        if n % every == 0:
+        if n % every == 0 and not dll:
             _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times,
-                 chan, dll)
+                 chan, False)
             count[0] += 1
         if n == n_steps:
             return 0, n + 1
@@ -367,6 +372,10 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         f_s[NDOF:] = udot
         if dll:
             _dll_level(t + dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
+            if (n + 1) % every == 0:
+                _row(count[0], (n + 1) * dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data,
+                     raw, times, chan, True)
+                count[0] += 1
         yh[0] = yh[1]
         yh[1, 0] = sp[S_GBR] * x[NDOF + I_GEAZ]
         yh[1, 1] = x[I_YAW]

@@ -89,6 +89,10 @@ def _load_private_copy(path: Path) -> ctypes.CDLL:
         shutil.rmtree(tmpdir, ignore_errors=True)
 
 
+#: the 0-based indices of records 49, 50, 51, 64 (the buffer lengths :meth:`BladedDLL.call` passes)
+_LENGTH_RECORDS = np.array([48, 49, 50, 63])
+
+
 class BladedDLL:
     """One loaded Bladed-style controller and its persistent ``avrSWAP`` array.
 
@@ -175,7 +179,7 @@ class BladedDLL:
             _check_files(Path(os.fsdecode(infile[:-1])), Path(root_name), self.library)
         self._outname.value = root  # ServoDyn re-sends the root name on every call
         self._msg[0] = b"\0"
-        self.swap[[48, 49, 50, 63]] = (len(self._msg), len(infile), len(root) + 1, len(self._outname))
+        self.swap[_LENGTH_RECORDS] = self._lengths     # records 49, 50, 51, 64
         self._fail.value = 0
         self._proc(self._swap_ptr, ctypes.byref(self._fail), infile, self._outname, self._msg)
         if self._flush_stdout is not None:
@@ -197,6 +201,8 @@ class BladedDLL:
         self._root = os.fsencode(root_name)
         if len(self._outname) < outname_buffer_length(root_name):
             self._outname = ctypes.create_string_buffer(outname_buffer_length(root_name))
+        self._lengths = np.array([len(self._msg), len(self._infile), len(self._root) + 1, len(self._outname)],
+                                 dtype=np.float32)
 
     def close(self) -> None:
         """Release the library handle (the caller makes the final ``avrSWAP(1) = -1`` call first)."""

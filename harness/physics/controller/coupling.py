@@ -101,7 +101,8 @@ def extrapolate_vector(y_n: np.ndarray, y_prev: np.ndarray) -> np.ndarray:
     entry, the angles (``U_ANGLES``) through :func:`angles_extrap_interp`; the same numbers."""
     u = 2.0 * y_n - y_prev
     for i in U_ANGLES:
-        u[i] = angles_extrap_interp(float(y_n[i]), float(y_prev[i]), 0.0, -1.0, 1.0)
+        a, b = float(y_n[i]), float(y_prev[i])
+        u[i] = a if a == b else angles_extrap_interp(a, b, 0.0, -1.0, 1.0)
     return u
 
 

@@ -166,6 +166,7 @@ class BladedInterface:
         self.dll_dt = s.comm_interval
         self.dll = BladedDLL(s.library, s.proc_name, swap_size=EXAVRSWAP_SIZE, private_copy=s.private_copy)
         self._fill = SwapFill(s, self.dll.swap.size, self.dll_dt)
+        self._in_file = os.fspath(s.in_file)
         nb = s.num_blades
         init = np.array(s.bl_pitch_init, dtype=float)
         self.state = DllState(bl_pitch_com=init.copy(), prev_bl_pitch=init.copy(), bl_airfoil_com=np.zeros(nb))
@@ -200,7 +201,7 @@ class BladedInterface:
         st.prev_bl_pitch = st.bl_pitch_com.copy()
         self.last_time_called = t
         self._fill.fill(self.dll, st, t, u)
-        self.dll.call(self.settings.in_file, self.settings.root_name)
+        self.dll.call(self._in_file, self.settings.root_name)
         self.calls += 1
         for warning in retrieve_avrswap(self.dll, self.settings, st):
             log.warning("%s", warning)
