@@ -30,7 +30,7 @@ import numpy as np
 
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.checks import check_state
-from backends.kane_native.compiled_loop import ST_AERO, run_chunk, servo_parameters
+from backends.kane_native.compiled_loop import ST_AERO, ST_WIND, W_TURBSIM, run_chunk, servo_parameters
 from backends.kane_native.compiled_motion import node_motion
 from backends.kane_native.compiled_outputs import STRUCT_NAMES
 from backends.kane_native.compiled_rows import RowStore
@@ -41,11 +41,25 @@ from harness.errors import SimulationError
 from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.rotor_kernel import OK, RotorKernelData, rotor_loads
 from harness.physics.controller.avrswap import N_U, U_HOR_WIND_V, U_WIND_DIR, U_YAW_ANGLE, U_YAW_ERR, ServoInputs
+from harness.physics.inflow.base import WindField
+from harness.physics.inflow.turbsim import TurbSimField
 from harness.physics.inflow.uniform_kernel import uniform_constants, uniform_velocity
 from harness.spec.cases import Case
 from harness.spec.dofs import NB, NDOF
 
 __all__ = ["CompiledLevels", "compiled_step_loop"]
+
+
+def turbsim_constants(field: WindField) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(velocity, tower, ts_par)`` of a TurbSim ``field`` without a wind-box rotation for
+    :func:`backends.kane_native.compiled_loop.run_chunk` (``ts_par`` in its ``W_*`` layout: the double-precision
+    ``Grid3DFieldType`` parameters :meth:`TurbSimField.velocity` passes to ``grid3d_velocity``), else None."""
+    if not isinstance(field, TurbSimField) or field._rotate:
+        return None
+    par = np.zeros(9)
+    par[W_TURBSIM:] = (1.0, field.grid_base, field.inv_dz, field.inv_dy, field.y_half_width, field.init_x,
+                       field.inv_mean_speed, field.rate, float(field.periodic))
+    return field.grid.velocity, field.grid.tower, par
 
 
 class CompiledLevels:
@@ -85,6 +99,7 @@ class CompiledLevels:
         self.omega = 0.0
         self.wind = aero.wind
         self.uniform = uniform_constants(aero.wind)
+        self.turbsim = turbsim_constants(aero.wind)
 
     def _aero(self, t: float, x: np.ndarray, pitch: np.ndarray) -> None:
         """Node motion, wind and AeroDyn's loads at ``(t, x)`` into the level's arrays."""
@@ -131,14 +146,25 @@ class CompiledLevels:
                 self.warm_phi, self.warm_valid, self.bem_out, self.node_out, self.rotor_out, self.force,
                 self.moment, self.f_struct, self.m_struct)
 
+    @property
+    def fusable(self) -> bool:
+        """The wind (if any) is one :func:`run_chunk` evaluates itself: uniform/steady, or TurbSim without rotation."""
+        return not self.has_aero or self.uniform is not None or self.turbsim is not None
+
     def loop_constants(self) -> tuple[tuple, tuple, tuple]:
-        """``(motion, wind, rotor)`` constants of :func:`run_chunk` (dummies without aerodynamics)."""
+        """``(motion, wind, rotor)`` constants of :func:`run_chunk` (dummies without aerodynamics; the wind tuple
+        ``(time, columns, ref_height, ref_length, rotate, to_wind, ref_position, ts_vel, ts_tower, ts_par)`` holds
+        the uniform field's records or the TurbSim grid, ``ts_par`` in the ``W_*`` layout)."""
+        ts_none = (np.zeros((1, 1, 1, 3), dtype=np.float32), np.zeros((1, 0, 3), dtype=np.float32), np.zeros(9))
         if self.has_aero:
             w = self.wind
-            return self.motion, (w._time, w._columns, *self.uniform), self.rotor_data
+            if self.uniform is not None:
+                return self.motion, (w._time, w._columns, *self.uniform, *ts_none), self.rotor_data
+            ref = (float(w.ref_height), 1.0, False, np.eye(3), np.ascontiguousarray(w.ref_position, dtype=float))
+            return self.motion, (np.zeros(1), np.zeros((1, 8)), *ref, *self.turbsim), self.rotor_data
         z1, z2, z3, i1 = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1)), np.zeros(1, dtype=np.int64)
         motion = (*self.struct[:3], 0.0, z1, z2, z2, z2, z2, z3, z2, z3)
-        wind = (z1, z2, 1.0, 1.0, False, np.eye(3), z1.repeat(3))
+        wind = (z1, np.zeros((1, 8)), 1.0, 1.0, False, np.eye(3), z1.repeat(3), *ts_none)
         rotor = (z1, z1, False, z1, z2, i1, z1, z2, z1, False, 1.0, z2, z2, z1, i1, z2, z2)
         return motion, wind, rotor
 
@@ -246,6 +272,11 @@ def _dll_steps(levels: CompiledLevels, loop: DllServoLoop, state: tuple, args: t
 def _raise_dll(levels: CompiledLevels, status: int, state: tuple, n: int, t: float) -> None:
     """The error of a failed step of :func:`_dll_steps` (the per-step path's, where it can be named)."""
     x = state[0]
+    if status == ST_WIND:                               # names the point and the time
+        levels.wind.velocity(t, levels.pos)
+        levels.wind.velocity(t, levels.hub)
+        levels.reference_wind(t)
+        raise SimulationError(f"kane_native: InflowWind's compiled evaluation failed at t = {t:.4f} s")
     if status == ST_AERO:
         levels._aero(t, x, state[4][:NB].copy())       # names the node and the reason
         raise SimulationError(f"kane_native: AeroDyn's compiled evaluation failed at t = {t:.4f} s")
@@ -265,7 +296,7 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
     store = RowStore(mods, levels, n_steps // every + 1)
     x = np.ascontiguousarray(x0, dtype=float).copy()
     loop = DllServoLoop(mods.servo) if mods.servo.uses_dll else SimpleServoLoop(mods.servo, mods.model.gbr)
-    fuse = fused and (not levels.has_aero or levels.uniform is not None)
+    fuse = fused and levels.fusable
     if fuse and loop.uses_dll:
         servo = loop.start_vector(mods.initial_measure(x[:NDOF], x[NDOF:]).as_vector())
     else:

@@ -38,6 +38,7 @@ from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.kernel import bem_kernel
 from harness.physics.aero.rotor_kernel import rotor_finish, rotor_prepare
 from harness.physics.controller import avrswap as sw
+from harness.physics.inflow._grid3d import STATUS_OK, grid3d_velocity
 from harness.physics.inflow.uniform_kernel import uniform_velocity
 from harness.spec.dofs import I_DRTR, I_GEAZ, I_YAW, NB, NDOF
 
@@ -47,8 +48,12 @@ R_GEN, R_YAW, R_PWR = NB, NB + 1, NB + 2
 # servo parameter layout
 (S_VSCONTRL, S_GEN_EFF, S_YAW_SPR, S_YAW_DAMP, S_YAW_NEUT, S_TIM_ON, S_TIM_OFF, S_HAS_VS, S_RATED, S_RATED_TQ,
  S_K, S_SYNC, S_SLOPE, S_TRANS, S_GBR, S_DT, S_DLL, S_AZ_B1, S_PIT0) = range(19)
-#: status of a chunk: 0 fine; 1-3 :func:`abm4_step`'s; 4 a node the BEM or the mapping refused; 5 motoring
-ST_AERO, ST_MOTORING = 4, 5
+#: status of a chunk: 0 fine; 1-3 :func:`abm4_step`'s; 4 a node the BEM or the mapping refused; 5 motoring; 6 a point
+#: or time outside the TurbSim field
+ST_AERO, ST_MOTORING, ST_WIND = 4, 5, 6
+#: TurbSim constants of the wind tuple (``ts_par``): the field's kind (1 TurbSim, 0 uniform/steady) and
+#: ``Grid3DFieldType``'s GridBase, InvDZ, InvDY, YHWid, InitXPosition, InvMWS, Rate, Periodic
+(W_TURBSIM, W_GRID_BASE, W_INV_DZ, W_INV_DY, W_Y_HALF, W_INIT_X, W_INV_MWS, W_RATE, W_PERIODIC) = range(9)
 
 
 def servo_parameters(servo, gbr: float, azim_b1_up: float = 0.0) -> np.ndarray:  # noqa: ANN001 - harness ServoDyn
@@ -157,19 +162,36 @@ def _record_at(w_time, w_cols, t):
 
 
 @njit(cache=True)
+def _wind_at(t, wind, positions, out) -> int:
+    """InflowWind's velocity (m/s) at ``positions`` (B, N, 3) (m, inertial) at ``t`` into ``out`` (B, N, 3): the
+    uniform or steady field (:func:`uniform_velocity`) or the TurbSim field without a wind-box rotation
+    (:func:`harness.physics.inflow._grid3d.grid3d_velocity`, as :meth:`TurbSimField.velocity` calls it). Returns 0,
+    or ``ST_WIND`` for a point or time outside the TurbSim field."""
+    w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos, ts_vel, ts_tower, ts_par = wind
+    if ts_par[W_TURBSIM] == 0.0:
+        uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, positions, out)
+        return 0
+    n = positions.shape[0] * positions.shape[1]
+    status, _ = grid3d_velocity(ts_vel, ts_tower, t, positions.reshape(n, 3), ts_par[W_GRID_BASE], ts_par[W_INV_DZ],
+                                ts_par[W_INV_DY], ts_par[W_Y_HALF], ts_par[W_INIT_X], ts_par[W_INV_MWS],
+                                ts_par[W_RATE], ts_par[W_PERIODIC] != 0.0, out.reshape(n, 3))
+    return 0 if status == STATUS_OK else ST_WIND
+
+
+@njit(cache=True)
 def _level_pre(t, q, u, pitch, kin, motion, wind, rotor, ab):
-    """AeroDyn's inputs at the level: node motion, wind, BEM inputs (``rotor_prepare``)."""
+    """AeroDyn's inputs at the level: node motion, wind, BEM inputs (``rotor_prepare``); ``(wind status,
+    rotor_prepare's result)`` (with a wind status the BEM inputs are not used)."""
     pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
         moment, f_struct, m_struct = ab
     _, _, _, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat = motion
     omega = node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat,
                             arm_mat, pos, vel, frames, root, hub, xs, p_struct)
-    w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
-    uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, pos, inflow)
+    ws = _wind_at(t, wind, pos, inflow)
     twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
         lump, couple_w, near, gather, hub_lump = rotor
-    return rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow, warm_phi, warm_valid, twist, curve,
-                         has_curve, nodes_const, params_const, low_tsr_fade, node_out, rotor_out)
+    return ws, rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow, warm_phi, warm_valid, twist,
+                             curve, has_curve, nodes_const, params_const, low_tsr_fade, node_out, rotor_out)
 
 
 @njit(cache=True)
@@ -192,30 +214,32 @@ def _channels(x, f, kin, servo, has_aero, bf, bm, outc, out):
 
 
 @njit(cache=True)
-def _hub_wind(t, has_aero, wind, hub, out):
-    """InflowWind at the moving hub ``hub`` (the apex of the level) into ``out`` (3,), zero without aerodynamics."""
+def _hub_wind(t, has_aero, wind, hub, out) -> int:
+    """InflowWind at the moving hub ``hub`` (the apex of the level) into ``out`` (3,), zero without aerodynamics;
+    the status of :func:`_wind_at`."""
     out[:] = 0.0
-    if has_aero:
-        w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
-        vel = np.empty((1, 1, 3))
-        uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, hub.reshape(1, 1, 3),
-                         vel)
-        out[:] = vel[0, 0]
+    if not has_aero:
+        return 0
+    vel = np.empty((1, 1, 3))
+    status = _wind_at(t, wind, hub.copy().reshape(1, 1, 3), vel)
+    out[:] = vel[0, 0]
+    return status
 
 
 @njit(cache=True)
-def _dll_level(t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w):
+def _dll_level(t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w) -> int:
     """With a DLL, ServoDyn's inputs at the level: ElastoDyn's channels into ``chan``, the measured inputs into
-    ``meas`` (:func:`_dll_measure`) and the hub wind into ``hub_w``."""
+    ``meas`` (:func:`_dll_measure`) and the hub wind into ``hub_w``; the wind's status."""
     _channels(x, f, kin, servo, has_aero, bf, bm, outc, chan)
     _dll_measure(x, servo, sp, chan, meas)
-    _hub_wind(t, has_aero, wind, ab[4], hub_w)
+    return _hub_wind(t, has_aero, wind, ab[4], hub_w)
 
 
 @njit(cache=True)
 def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times, chan, have_chan):
     """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`); ElastoDyn's channels
-    copied from ``chan`` when ``have_chan`` (the DLL's measurement computed them at this level)."""
+    copied from ``chan`` when ``have_chan`` (the DLL's measurement computed them at this level). Returns the status
+    of the reference point's wind (:func:`_wind_at`)."""
     n_struct = data.shape[1] - 2 - NB
     if have_chan:
         data[i, :n_struct] = chan
@@ -227,7 +251,7 @@ def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, da
         data[i, n_struct + 2 + k] = math.degrees(servo[k])
     times[i] = t
     if not has_aero:
-        return
+        return 0
     rotor_out, xs, bem_out, node_out = ab[12], ab[5], ab[10], ab[11]
     for c in range(5):
         raw[i, c] = rotor_out[c]
@@ -236,11 +260,10 @@ def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, da
     norm = math.sqrt(xs[0] * xs[0] + xs[1] * xs[1] + xs[2] * xs[2])
     for c in range(3):
         raw[i, 11 + c] = xs[c] / norm
-    w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos = wind
     ref = np.empty((1, 1, 3))
-    ref[0, 0] = ref_pos
+    ref[0, 0] = wind[6]
     vel = np.empty((1, 1, 3))
-    uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, ref, vel)
+    status = _wind_at(t, wind, ref, vel)
     for c in range(3):
         raw[i, 14 + c] = vel[0, 0, c]
     n_out = out_index.size
@@ -250,6 +273,7 @@ def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, da
     for r in range(12):
         for m in range(n_out):
             raw[i, 17 + r * n_out + m] = srcs[r][out_index[m]]
+    return status
 
 
 @njit(cache=True)
@@ -280,7 +304,10 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         kin = kinematics(q, u, servo[:NB].copy(), sc, bl, tw)
     if init:                                   # the level at t = 0
         if has_aero:
-            ok, nodes, params, xe_all, ze_all = _level_pre(0.0, q, u, servo[:NB].copy(), kin, motion, wind, rotor, ab)
+            ws, (ok, nodes, params, xe_all, ze_all) = _level_pre(0.0, q, u, servo[:NB].copy(), kin, motion, wind,
+                                                                 rotor, ab)
+            if ws != 0:
+                return ws, 0
             if not ok:
                 return ST_AERO, 0
             bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
@@ -297,16 +324,20 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         bf_prev[...] = bf
         bm_prev[...] = bm
         if dll:
-            _dll_level(0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
-            _row(count[0], 0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times,
-                 chan, True)
+            ws = _dll_level(0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
+            ws = max(ws, _row(count[0], 0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data,
+                              raw, times, chan, True))
             count[0] += 1
+            if ws != 0:
+                return ws, 0
     for n in range(n0, n1):
         t = n * dt
         if n % every == 0 and not dll:
-            _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times,
-                 chan, False)
+            ws = _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw,
+                      times, chan, False)
             count[0] += 1
+            if ws != 0:
+                return ws, n
         if n == n_steps:
             return 0, n + 1
         if not dll:
@@ -353,10 +384,10 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         pitch = servo[:NB].copy()
         kin = kinematics(q, u, pitch, sc, bl, tw)
         if has_aero:
-            ok, nodes, params, xe_all, ze_all = _level_pre(t + dt, q, u, pitch, kin, motion, wind, rotor, ab)
-            if not ok:
+            ws, (ok, nodes, params, xe_all, ze_all) = _level_pre(t + dt, q, u, pitch, kin, motion, wind, rotor, ab)
+            if ws != 0 or not ok:
                 x_s[...] = x
-                return ST_AERO, n + 1
+                return ws if ws != 0 else ST_AERO, n + 1
             bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
             if bs >= 0:
                 x_s[...] = x
@@ -371,11 +402,13 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
         f_s[:NDOF] = x[NDOF:]
         f_s[NDOF:] = udot
         if dll:
-            _dll_level(t + dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
+            ws = _dll_level(t + dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
             if (n + 1) % every == 0:
-                _row(count[0], (n + 1) * dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data,
-                     raw, times, chan, True)
+                ws = max(ws, _row(count[0], (n + 1) * dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab,
+                                  out_index, data, raw, times, chan, True))
                 count[0] += 1
+            if ws != 0:
+                return ws, n + 1
         yh[0] = yh[1]
         yh[1, 0] = sp[S_GBR] * x[NDOF + I_GEAZ]
         yh[1, 1] = x[I_YAW]
