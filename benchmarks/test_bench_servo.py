@@ -1,16 +1,20 @@
-"""Per-step cost of ServoDyn's DLL call (ROSCO) and of the turbulent wind inside a coupled kane_native run.
+"""Per-step cost of ServoDyn's DLL call (ROSCO) inside a coupled kane_native run, with steady and turbulent wind.
 
-The case is the shared reference ``turb_16ms_rosco`` (TurbSim 21 x 21 grid, ROSCO 2.10.6, all 16 DOFs),
-``bench_tmax`` simulated seconds at dt = 0.005 s. While the run is timed, the three pieces are timed too by
-wrapping them (``time.perf_counter`` around each call; the wrapper's own cost, ~0.3 us a call, is included):
+The cases are the shared references ``rosco_16ms`` (steady 16 m/s) and ``turb_16ms_rosco`` (TurbSim 21 x 21 grid),
+both ROSCO 2.10.6 with all 16 DOFs, ``bench_tmax`` simulated seconds (at most 5) at dt = 0.005 s. Both run on the
+fused compiled loop (:func:`backends.kane_native.compiled_loop.run_chunk`, one step per call with a DLL). While the
+run is timed, its pieces are timed too by wrapping them (``time.perf_counter`` around each call; the wrapper's own
+cost, ~0.3 us a call, is included):
 
-* the DLL step: :meth:`ServoDyn.update_states` (fill ``avrSWAP``, call ``DISCON``, read the demands; once per
-  step) plus :meth:`ServoDyn.calc_output` (ServoDyn's outputs from the demands);
-* the wind: every :meth:`TurbSimField.velocity` call (the 57 AeroDyn nodes, the hub point for ServoDyn and the
-  ``Wind1Vel`` output point);
-* ServoDyn's inputs: ElastoDyn's output channels every step (the DLL reads loads and accelerations).
+* ``compiled_step``: each :func:`run_chunk` call: ElastoDyn's step, the wind at the 57 AeroDyn nodes, the hub and
+  the output point, AeroDyn, ElastoDyn's output channels and ServoDyn's measured inputs (the DLL reads loads and
+  accelerations), the output row;
+* ``dll_update``: :meth:`ServoDyn.update_states_vector` (the extrapolated inputs into ``avrSWAP``, ``DISCON``, the
+  demands read back; once per step), of which ``dll_call`` is :meth:`BladedDLL.call` (the controller's own time);
+* ``servo_output``: :meth:`ServoDyn.calc_output_vector` (ServoDyn's outputs from the demands).
 
-``extra_info`` holds each as microseconds per time step and as a fraction of the whole step. Skipped without
+``extra_info`` holds each as microseconds per time step and as a fraction of the whole step; what is left
+(``python_rest_us_per_step``) is the Python between them (the input extrapolation, the loop). Skipped without
 ``../shared`` or ROSCO. Run with ``pytest benchmarks/test_bench_servo.py --benchmark-enable``.
 """
 
@@ -23,17 +27,18 @@ from typing import Any
 
 import pytest
 
+from backends.kane_native import compiled
 from backends.kane_native import simulate as kane_simulate
+from harness.physics.controller.bladed import BladedDLL
 from harness.physics.controller.errors import ControllerLoadError
 from harness.physics.controller.rosco import find_rosco
 from harness.physics.controller.servo import ServoDyn
-from harness.physics.inflow import TurbSimField
 from harness.results.library import SHARED_REFERENCE_DIR
 from harness.spec import default_spec
 from harness.spec.cases import read_case
 
 pytestmark = [pytest.mark.benchmark]
-CASE_FILE = SHARED_REFERENCE_DIR / "turb_16ms_rosco" / "case.json"
+CASES = ("rosco_16ms", "turb_16ms_rosco")
 
 
 class Timers:
@@ -56,28 +61,27 @@ class Timers:
         return timed
 
 
-@pytest.fixture(scope="module")
-def turbulent_rosco_case():
-    if not CASE_FILE.is_file():
-        pytest.skip(f"shared reference case not found at {CASE_FILE}")
+def _rosco_case(name: str):
+    path = SHARED_REFERENCE_DIR / name / "case.json"
+    if not path.is_file():
+        pytest.skip(f"shared reference case not found at {path}")
     try:
         find_rosco()
     except ControllerLoadError as exc:
         pytest.skip(f"ROSCO not available: {exc}")
-    return read_case(CASE_FILE)
+    return read_case(path)
 
 
-def test_bench_coupled_step_dll_and_turbulent_wind(benchmark, monkeypatch, turbulent_rosco_case, bench_tmax: float,
-                                                   bench_rounds: int) -> None:
+@pytest.mark.parametrize("case_name", CASES)
+def test_bench_coupled_step_dll(benchmark, monkeypatch, case_name: str, bench_tmax: float, bench_rounds: int) -> None:
     spec = default_spec()
-    case = turbulent_rosco_case.with_sim(tmax=min(bench_tmax, 5.0))
+    case = _rosco_case(case_name).with_sim(tmax=min(bench_tmax, 5.0))
     kane_simulate.simulate(spec, case.with_sim(tmax=0.05))              # compile, load caches
     timers = Timers()
-    monkeypatch.setattr(ServoDyn, "update_states", timers.wrap("dll_update", ServoDyn.update_states))
-    monkeypatch.setattr(ServoDyn, "calc_output", timers.wrap("servo_output", ServoDyn.calc_output))
-    monkeypatch.setattr(TurbSimField, "velocity", timers.wrap("wind", TurbSimField.velocity))
-    monkeypatch.setattr(kane_simulate.CoupledModules, "structure",
-                        timers.wrap("servo_inputs_structure", kane_simulate.CoupledModules.structure))
+    monkeypatch.setattr(ServoDyn, "update_states_vector", timers.wrap("dll_update", ServoDyn.update_states_vector))
+    monkeypatch.setattr(ServoDyn, "calc_output_vector", timers.wrap("servo_output", ServoDyn.calc_output_vector))
+    monkeypatch.setattr(BladedDLL, "call", timers.wrap("dll_call", BladedDLL.call))
+    monkeypatch.setattr(compiled, "run_chunk", timers.wrap("compiled_step", compiled.run_chunk))
     walls: list[float] = []
 
     def run():
@@ -95,7 +99,10 @@ def test_bench_coupled_step_dll_and_turbulent_wind(benchmark, monkeypatch, turbu
         info[f"{name}_us_per_step"] = 1e6 * seconds / steps
         info[f"{name}_fraction"] = 1e6 * seconds / steps / step_us
         info[f"{name}_calls_per_step"] = timers.calls[name] / steps
+    parts = ("compiled_step", "dll_update", "servo_output")
+    info["python_rest_us_per_step"] = step_us - sum(info[f"{p}_us_per_step"] for p in parts)
     benchmark.extra_info.update(info)
     assert result.time[-1] == pytest.approx(case.sim.tmax, abs=case.sim.dt_out)
     assert timers.calls["dll_update"] == steps                          # one DLL step per time step
-    assert info["dll_update_us_per_step"] < step_us and info["wind_us_per_step"] < step_us
+    assert timers.calls["compiled_step"] == steps + len(walls)          # one per step and the level at t = 0
+    assert info["dll_update_us_per_step"] < step_us and info["compiled_step_us_per_step"] < step_us

@@ -89,6 +89,43 @@ def test_per_step_path_equals_the_fused_loop(monkeypatch: pytest.MonkeyPatch) ->
         assert float(np.max(np.abs(per_step[name] - values))) / scale < REL_TOL, name
 
 
+def _loop_channels(case: Case, fused: bool) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The compiled step loop's output on the fused loop or the per-step loop (a fresh ServoDyn for each)."""
+    from backends.kane_native.compiled import compiled_step_loop
+    from backends.kane_native.coupled import AeroElasticLoads
+    from backends.kane_native.simulate import CoupledModules
+    from harness.physics.controller.from_case import servodyn_session
+
+    spec = default_spec()
+    setup = build(spec, case)
+    aero = AeroElasticLoads(setup.model, spec, case) if case.aero_enabled else None
+    with servodyn_session(spec, case) as servo:
+        return compiled_step_loop(CoupledModules(setup.model, aero, servo), setup.x0, case, None, fused=fused)
+
+
+@pytest.mark.parametrize("name", ["rosco_16ms", "turb_16ms_rosco", "turb_8ms_vs"])
+def test_fused_loop_equals_the_per_step_loop_bit_for_bit(name: str) -> None:
+    """A controller DLL (ServoDyn between one-step chunks, its measured inputs from the kernel as a vector) and a
+    TurbSim field (evaluated in the kernel) on the fused loop give exactly the per-step loop's channels over
+    0.5 s (the same kernels in the same order; ServoDyn's inputs extrapolated and sent to the DLL alike)."""
+    case = _shared_case(name)
+    if case.control.uses_dll:
+        from harness.physics.controller.errors import ControllerLoadError
+        from harness.physics.controller.rosco import find_rosco
+
+        try:
+            find_rosco()
+        except ControllerLoadError as exc:
+            pytest.skip(f"ROSCO not available: {exc}")
+    case = case.with_sim(tmax=0.5)
+    t_fused, fused = _loop_channels(case, True)
+    t_step, per_step = _loop_channels(case, False)
+    assert np.array_equal(t_fused, t_step)
+    assert list(fused) == list(per_step)
+    differ = [nm for nm, values in per_step.items() if not np.array_equal(fused[nm], values)]
+    assert not differ, f"{name}: {len(differ)} channels differ, e.g. {differ[:3]}"
+
+
 def test_compiled_outputs_have_the_python_order_and_values() -> None:
     """The compiled ElastoDyn channels are the numpy function's, in its order, to 1e-12 of each channel's
     magnitude (plus 1e-9 absolute, kN/m), at a deflected, moving state with blade loads."""
