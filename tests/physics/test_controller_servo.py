@@ -109,3 +109,29 @@ def test_bladed_settings_follow_the_case_and_spec(tmp_path: Path) -> None:
     assert s.bl_pitch_init == s.pit_neut == (math.radians(4.0),) * 3
     assert (s.vscontrl, s.pcmode, s.yaw_spr, s.yaw_damp) == (1, 5, 9.02832e9, 1.916e7)
     assert s.gen_eff == pytest.approx(0.944, rel=1e-15)
+
+
+def _random_inputs(rng: np.random.Generator) -> ServoInputs:
+    """ServoInputs with every field random; angles anywhere in (-4 pi, 4 pi) (some equal to the other sample's)."""
+    values = ServoInputs().as_vector()
+    values[:] = rng.normal(scale=1e3, size=values.size)
+    out = ServoInputs.from_vector(values)
+    return ServoInputs(**{**vars(out), "bl_pitch": tuple(rng.uniform(-0.2, 1.6, 3)),
+                          "yaw": float(rng.uniform(-4 * math.pi, 4 * math.pi)), "yaw_err": float(rng.normal()),
+                          "wind_dir": float(rng.uniform(-math.pi, math.pi)), "yaw_angle": 0.25})
+
+
+def test_inputs_as_vectors_extrapolate_like_the_dataclass() -> None:
+    """``extrapolate_vector`` (the compiled loop's) gives exactly ``extrapolate_inputs`` (the dataclass path) for
+    inputs with small and wrapping angle changes and unchanged entries, and the vector round-trips."""
+    from harness.physics.controller.coupling import extrapolate_inputs, extrapolate_vector
+
+    rng = np.random.default_rng(7)
+    for k in range(200):
+        y_prev, y_n = _random_inputs(rng), _random_inputs(rng)
+        if k % 2:   # small changes: the array fast path
+            y_n = ServoInputs.from_vector(y_prev.as_vector() + rng.normal(scale=1e-2, size=y_prev.as_vector().size))
+        ref = extrapolate_inputs(y_n, y_prev).as_vector()
+        got = extrapolate_vector(y_n.as_vector(), y_prev.as_vector())
+        assert np.array_equal(got, ref), k
+        assert ServoInputs.from_vector(y_n.as_vector()) == y_n

@@ -43,6 +43,7 @@ With ``DLL_DT = k DT`` the DLL is called only every k-th step (the demands are h
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 from typing import Protocol
 
@@ -72,6 +73,7 @@ class ServoModule(Protocol):
     def close(self) -> None:
         """``SrvD_End``."""
 
+_ANGLE_INDEX = np.array(U_ANGLES)
 _ANGLES = ("yaw", "yaw_err", "wind_dir", "yaw_angle")   # Angles_ExtrapInterp in SrvD_Input_ExtrapInterp1
 _FIELDS = tuple(f.name for f in fields(ServoInputs))
 _TUPLES = tuple(f for f in _FIELDS if isinstance(getattr(ServoInputs(), f), tuple) and f != "bl_pitch")
@@ -98,11 +100,19 @@ def extrapolate_inputs(y_n: ServoInputs, y_prev: ServoInputs) -> ServoInputs:
 
 def extrapolate_vector(y_n: np.ndarray, y_prev: np.ndarray) -> np.ndarray:
     """:func:`extrapolate_inputs` of the inputs as vectors (:meth:`ServoInputs.as_vector`): ``2 y_n - y_prev`` per
-    entry, the angles (``U_ANGLES``) through :func:`angles_extrap_interp`; the same numbers."""
+    entry, the angles (``U_ANGLES``) through :func:`angles_extrap_interp`; the same numbers.
+
+    When every angle moved by at most pi, ``AddOrSub2Pi`` leaves the older angle as it is (``b + 0``) and
+    :func:`angles_extrap_interp` reduces to ``a + ((b + 0) - a) * 1 / -1``, which is evaluated on the array at once
+    (the same floating-point operations in the same order, hence the same numbers).
+    """
     u = 2.0 * y_n - y_prev
+    a, b = y_n[_ANGLE_INDEX], y_prev[_ANGLE_INDEX]
+    if np.all(np.abs(a - b) <= math.pi):
+        u[_ANGLE_INDEX] = a + ((b + 0.0) - a) * 1.0 / -1.0
+        return u
     for i in U_ANGLES:
-        a, b = float(y_n[i]), float(y_prev[i])
-        u[i] = a if a == b else angles_extrap_interp(a, b, 0.0, -1.0, 1.0)
+        u[i] = angles_extrap_interp(float(y_n[i]), float(y_prev[i]), 0.0, -1.0, 1.0)
     return u
 
 
