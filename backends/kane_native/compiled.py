@@ -1,7 +1,20 @@
 """kane_native's loose-coupling step loop on compiled kernels (``kernel = "compiled"``, the default; issue 16).
 
 The same sequence as :func:`backends.kane_native.simulate._step_loop` (OpenFAST v5.0.0 ``FAST_Solver.f90``
-``FAST_SolverStep``; see :mod:`backends.kane_native.simulate`), with every per-step array operation in numba:
+``FAST_SolverStep``; see :mod:`backends.kane_native.simulate`), with every per-step array operation in numba.
+
+The fused loop (:func:`_fused_loop`; every wind field except a rotated TurbSim box) runs whole steps in
+:func:`backends.kane_native.compiled_loop.run_chunk`: without a DLL one simulated second per call (ServoDyn's
+simple laws compiled too); with a Bladed DLL one step per call and, between the calls, exactly one ServoDyn step
+(:meth:`backends.kane_native.servo_loop.DllServoLoop.step_vector`): the inputs the kernel measured at the last level
+(``U_*`` vector: speeds, azimuth, pitch, ElastoDyn's load and acceleration channels the DLL reads; the hub wind
+mapped by :func:`_measured`) extrapolated to ``t_n+1`` on arrays, written into the preallocated ``avrSWAP`` from a
+record template (:class:`harness.physics.controller.avrswap.SwapFill`), one ``DISCON`` call per ``DLL_DT``, the
+demands read back into ServoDyn's outputs row. No ServoInputs, dict or dataclass is built per step except
+ServoDyn's outputs.
+
+The per-step loop (``fused = False``, and for a rotated TurbSim box) does the same with Python between the
+kernels:
 
 1. ServoDyn at ``t_n+1`` (:mod:`backends.kane_native.servo_loop`: the simple laws on floats, or the Bladed DLL
    through :class:`harness.physics.controller.coupling.LooseServoCoupling` and ctypes);
@@ -14,13 +27,13 @@ The same sequence as :func:`backends.kane_native.simulate._step_loop` (OpenFAST 
    mapping) and :func:`backends.kane_native.compiled_step.level_udot` (ElastoDyn's ``du/dt`` with the loads);
    ServoDyn's input history from the state (and, with a DLL, ElastoDyn's output channels).
 
-Output rows are gathered into preallocated arrays (:class:`backends.kane_native.compiled_rows.RowStore`) and
-turned into channels after the loop. The numbers equal the Python path's to rounding (the kernels sum some
-terms in another order; tests/backends/kane_native/test_compiled_step.py holds whole runs equal to 1e-10).
-A failing kernel (a singular mass matrix, a non-finite node, a BEM that leaves its polar) hands the level to
-the Python path, which raises the error that names what failed.
+The fused and the per-step loop give the same numbers bit for bit (the same kernels in the same order). Output
+rows are gathered into preallocated arrays (:class:`backends.kane_native.compiled_rows.RowStore`) and turned into
+channels after the loop. The numbers equal the numpy path's to rounding (the kernels sum some terms in another
+order; tests/backends/kane_native/test_compiled_step.py holds whole runs equal to 1e-10). A failing kernel (a
+singular mass matrix, a non-finite node, a BEM that leaves its polar, a point outside the TurbSim field) hands the
+level to the Python path, which raises the error that names what failed.
 """
-
 from __future__ import annotations
 
 import math
@@ -288,9 +301,10 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
                        ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Run ``case`` from ``x0`` in the loose coupling; the output times and the channels every ``dt_out``.
 
-    Without a controller DLL and with a steady or uniform wind (or no aerodynamics) the whole loop runs compiled
-    (:func:`_fused_loop`, unless ``fused`` is False); otherwise, and to name the error of a failed step, the
-    per-step loop below runs with ServoDyn (and a TurbSim field) in Python between the kernels."""
+    With a steady, uniform or unrotated TurbSim wind (or no aerodynamics) the loop runs fused (:func:`_fused_loop`,
+    unless ``fused`` is False; with a DLL ServoDyn runs between one-step chunks); otherwise, and to name the error
+    of a failed step without a DLL, the per-step loop below runs with ServoDyn (and the wind field) in Python
+    between the kernels."""
     dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
     levels = CompiledLevels(mods)
     store = RowStore(mods, levels, n_steps // every + 1)

@@ -8,7 +8,11 @@ YawMom (N m), ElecPwr (W))``.
   ``PitNeut``, ``GenTrq`` is the simple variable-speed law of the extrapolated ``HSS_Spd`` (or 0), ``ElecPwr =
   CalculateElecPwr``, ``YawMom = -YawSpr (Yaw - YawNeut) - YawDamp YawRate``. ServoDyn's inputs ``HSS_Spd =
   |GBRatio| QDT(GeAz)``, ``Yaw = Q(Yaw)``, ``YawRate = QDT(Yaw)`` come from the state.
-* :class:`DllServoLoop`: the Bladed DLL path, :class:`LooseServoCoupling` itself with the outputs as rows.
+* :class:`DllServoLoop`: the Bladed DLL path: :class:`LooseServoCoupling` itself with the outputs as rows (the
+  per-step loop), or the same sequence on ServoDyn's inputs as vectors (``U_*`` layout of
+  :mod:`harness.physics.controller.avrswap`) that the compiled loop measures: ``u_n+1 = 2 y_n - y_n-1`` by
+  :func:`~harness.physics.controller.coupling.extrapolate_vector`, ``SrvD_UpdateStates`` (the DLL call) and
+  ``SrvD_CalcOutput`` through :meth:`ServoDyn.update_states_vector` and :meth:`ServoDyn.calc_output_vector`.
 """
 
 from __future__ import annotations

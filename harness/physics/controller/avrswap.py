@@ -46,6 +46,10 @@ Filled on every call (``->``), SI units:
        angular velocity, acceleration, angular acceleration (all 0 on land)
 =====  =============================================================================================
 
+:class:`SwapFill` holds the record layout of one ServoDyn (the constant records computed once) and fills the
+array from the inputs as a vector (:meth:`ServoInputs.as_vector`, ``U_*`` layout) in one assignment; the values
+are those of the table (the float64 values cast to the array's single precision once, as before).
+
 Read after every call (``<-``): 35 generator contactor (must be 0 or 1), 36 brake flag (0 off; 1 on:
 linear ramp from the deployment time over ``HSSBrDT`` to ``HSSBrTqF``; 16: torque from record 107),
 41 yaw torque demand, 42-44 individual pitch demands (``Ptch_Cntrl = 1``) or 45 collective (46, the
