@@ -13,7 +13,8 @@ cost, ~0.3 us a call, is included):
   demands read back; once per step), of which ``dll_call`` is :meth:`BladedDLL.call` (the controller's own time);
 * ``servo_output``: :meth:`ServoDyn.calc_output_vector` (ServoDyn's outputs from the demands).
 
-``extra_info`` holds each as microseconds per time step and as a fraction of the whole step; what is left
+``extra_info`` holds each as microseconds per time step (without the DLL's initialisation call, the longest
+``DISCON`` call of a run, ``dll_init_s``) and as a fraction of the whole step; what is left
 (``python_rest_us_per_step``) is the Python between them (the input extrapolation, the loop). Skipped without
 ``../shared`` or ROSCO. Run with ``pytest benchmarks/test_bench_servo.py --benchmark-enable``.
 """
@@ -42,11 +43,13 @@ CASES = ("rosco_16ms", "turb_16ms_rosco")
 
 
 class Timers:
-    """Accumulated wall time (s) and calls of wrapped callables."""
+    """Accumulated wall time (s) and calls of wrapped callables; ``longest`` the longest single call (the DLL's
+    initialisation call reads its input files and tables: excluded from the per-step figures)."""
 
     def __init__(self) -> None:
         self.seconds: dict[str, float] = {}
         self.calls: dict[str, int] = {}
+        self.longest: dict[str, float] = {}
 
     def wrap(self, name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
         @functools.wraps(fn)
@@ -55,8 +58,10 @@ class Timers:
             try:
                 return fn(*args, **kwargs)
             finally:
-                self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - t0
+                dt = time.perf_counter() - t0
+                self.seconds[name] = self.seconds.get(name, 0.0) + dt
                 self.calls[name] = self.calls.get(name, 0) + 1
+                self.longest[name] = max(self.longest.get(name, 0.0), dt)
 
         return timed
 
@@ -92,10 +97,13 @@ def test_bench_coupled_step_dll(benchmark, monkeypatch, case_name: str, bench_tm
 
     result = benchmark.pedantic(run, rounds=bench_rounds, iterations=1)
     steps = case.n_steps * len(walls)
-    step_us = 1e6 * sum(walls) / steps
+    init = timers.longest["dll_call"] * len(walls)                     # about: the initialisation calls
+    step_us = 1e6 * (sum(walls) - init) / steps
     info: dict[str, Any] = {"case": case.name, "simulated_s": case.sim.tmax, "steps_per_run": case.n_steps,
-                            "step_us": step_us}
+                            "step_us": step_us, "dll_init_s": timers.longest["dll_call"]}
     for name, seconds in timers.seconds.items():
+        if name in ("dll_call", "servo_output"):                        # the t = 0 output makes the first call
+            seconds -= init
         info[f"{name}_us_per_step"] = 1e6 * seconds / steps
         info[f"{name}_fraction"] = 1e6 * seconds / steps / step_us
         info[f"{name}_calls_per_step"] = timers.calls[name] / steps
