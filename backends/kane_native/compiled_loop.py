@@ -112,7 +112,10 @@ def _record_at(w_time, w_cols, t):
         return w_cols[-1].copy()
     i = np.searchsorted(w_time, t, side="right")
     alpha = (t - w_time[i - 1]) / (w_time[i] - w_time[i - 1])
-    return w_cols[i - 1] * (1.0 - alpha) + w_cols[i] * alpha
+    out = np.empty(w_cols.shape[1])
+    for c in range(out.size):
+        out[c] = w_cols[i - 1, c] * (1.0 - alpha) + w_cols[i, c] * alpha
+    return out
 
 
 @njit(cache=True)
@@ -236,13 +239,18 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
             hist[r] = hist[r - 1]
         hist[0] = f_s
         n_stages = 3 if n <= 2 else 1
-        for stg in range(n_stages):
+        for stg in range(n_stages):     # explicit loops over the state: numba compiles them faster than the
+            xx = np.empty(2 * NDOF)      # whole-array expressions, to the same numbers
             if n <= 2:
                 frac = 0.5 if stg < 2 else 1.0
-                xx = x_s + frac * h * (f_s if stg == 0 else kst[stg - 1])
+                slope = f_s if stg == 0 else kst[stg - 1]
+                for i in range(2 * NDOF):
+                    xx[i] = x_s[i] + frac * h * slope[i]
                 tt = t + frac * h
             else:
-                xx = x_s + (h / 24.0) * (55.0 * hist[0] - 59.0 * hist[1] + 37.0 * hist[2] - 9.0 * hist[3])
+                for i in range(2 * NDOF):
+                    xx[i] = x_s[i] + (h / 24.0) * (55.0 * hist[0, i] - 59.0 * hist[1, i] + 37.0 * hist[2, i]
+                                                   - 9.0 * hist[3, i])
                 tt = t + h
             pitch_s, bf_s, bm_s, ext_s = stage_inputs(tt, t, dt, rows, bf, bm, bf_prev, bm_prev, ext)
             qq, uu = xx[:NDOF].copy(), xx[NDOF:].copy()
@@ -253,10 +261,13 @@ def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor,
                 return 1, n + 1
             kst[stg, :NDOF] = xx[NDOF:]
             kst[stg, NDOF:] = udot
+        x = np.empty(2 * NDOF)
         if n <= 2:
-            x = x_s + (h / 6.0) * (f_s + 2.0 * kst[0] + 2.0 * kst[1] + kst[2])
+            for i in range(2 * NDOF):
+                x[i] = x_s[i] + (h / 6.0) * (f_s[i] + 2.0 * kst[0, i] + 2.0 * kst[1, i] + kst[2, i])
         else:
-            x = x_s + (h / 24.0) * (9.0 * kst[0] + 19.0 * hist[0] - 5.0 * hist[1] + hist[2])
+            for i in range(2 * NDOF):
+                x[i] = x_s[i] + (h / 24.0) * (9.0 * kst[0, i] + 19.0 * hist[0, i] - 5.0 * hist[1, i] + hist[2, i])
         status = check_step(x)
         if status != 0:
             return status, n + 1

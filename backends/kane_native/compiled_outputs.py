@@ -57,10 +57,19 @@ def _cross(a, b):
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+@njit(cache=True, inline="always")
+def _sub(a, b):
+    return np.array([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+
+
 @njit(cache=True)
 def _rigid(inertia, axis, alpha, omega):
     """``I alpha + omega x (I omega)`` for ``I = inertia axis axis^T``."""
-    return inertia * (axis * _dot(axis, alpha) + _dot(axis, omega) * _cross(omega, axis))
+    a, w, cr = _dot(axis, alpha), _dot(axis, omega), _cross(omega, axis)
+    out = np.empty(3)
+    for x in range(3):
+        out[x] = inertia * (axis[x] * a + w * cr[x])
+    return out
 
 
 @njit(cache=True)
@@ -111,17 +120,22 @@ def _rotor(u, udot, kin, c, m_bn, bf, bm, has_blade_loads, out):
     for k in range(NB):
         mom_root = np.zeros(3)
         frc_root = np.zeros(3)
-        for n in range(nbn):
+        for n in range(nbn):       # per component: numba compiles this faster than 3-vector expressions
             a_s = _acc(kin.a_s_t[k, n], kin.v_s[k, n], udot)
-            fb = -m_bn[n] * (g + a_s)
+            fb = np.empty(3)
             mb = np.zeros(3)
+            for x in range(3):
+                fb[x] = -m_bn[n] * (g[x] + a_s[x])
             if has_blade_loads:
-                fb = fb + bf[k, n] * c[C_DR]
-                mb = mb + bm[k, n] * c[C_DR]
-            mom_root += _cross(kin.r_s0s[k, n], fb) + mb
-            frc_root += fb
-            frc_rot += fb
-            mom_rot += _cross(kin.r_qs[k, n], fb) + mb
+                for x in range(3):
+                    fb[x] = fb[x] + bf[k, n, x] * c[C_DR]
+                    mb[x] = mb[x] + bm[k, n, x] * c[C_DR]
+            m_root, m_rot = _cross(kin.r_s0s[k, n], fb), _cross(kin.r_qs[k, n], fb)
+            for x in range(3):
+                mom_root[x] += m_root[x] + mb[x]
+                frc_root[x] += fb[x]
+                frc_rot[x] += fb[x]
+                mom_rot[x] += m_rot[x] + mb[x]
         i1, i2, i3 = kin.i[k, 0], kin.i[k, 1], kin.i[k, 2]
         if k == 0:
             out[o], out[o + 1] = _dot(mom_root, i1) * KILO, _dot(mom_root, i2) * KILO
@@ -133,9 +147,15 @@ def _rotor(u, udot, kin, c, m_bn, bf, bm, has_blade_loads, out):
             out[o + 6 + 2 * k], out[o + 7 + 2 * k] = _dot(mom_root, i1) * KILO, _dot(mom_root, i2) * KILO
     alpha_h = _acc(kin.alpha_h_t, kin.w_h, udot)
     a_c = _acc(kin.a_c_t, kin.v_c, udot)
-    f_hub = -c[C_HUB_M] * (g + a_c)
-    frc_rot += f_hub
-    mom_rot += _cross(kin.r_c - kin.r_q, f_hub) - _rigid(c[C_HUB_I], kin.e[0], alpha_h, kin.omega_h)
+    f_hub, r_cq = np.empty(3), np.empty(3)
+    for x in range(3):
+        f_hub[x] = -c[C_HUB_M] * (g[x] + a_c[x])
+        r_cq[x] = kin.r_c[x] - kin.r_q[x]
+    m_hub = _cross(r_cq, f_hub)
+    m_rigid = _rigid(c[C_HUB_I], kin.e[0], alpha_h, kin.omega_h)
+    for x in range(3):
+        frc_rot[x] += f_hub[x]
+        mom_rot[x] += m_hub[x] - m_rigid[x]
     e1, e2, e3, c2, c3 = kin.e[0], kin.e[1], kin.e[2], kin.c[1], kin.c[2]
     o += 12
     out[o] = out[o + 1] = _dot(frc_rot, e1) * KILO
@@ -155,9 +175,15 @@ def _tower(udot, kin, c, m_tn, frc_rot, mom_rot, out):
     alpha_g = _acc(kin.alpha_g_t, kin.w_g, udot)
     a_u = _acc(kin.a_u_t, kin.v_u, udot)
     a_o = _acc(kin.a_o_t, kin.v_o, udot)
-    frc_top = frc_rot + -c[C_NAC_M] * (g + a_u) + -c[C_YBR_M] * (g + a_o)
-    mom_top = mom_rot + _cross(kin.r_q - kin.r_o, frc_rot) + _cross(kin.r_u - kin.r_o, -c[C_NAC_M] * (g + a_u)) \
-        - _rigid(c[C_NACD2], kin.d[1], alpha_n, kin.omega_n) - _rigid(c[C_GEN_I], kin.c[0], alpha_g, kin.omega_g)
+    f_nac, frc_top, mom_top = np.empty(3), np.empty(3), np.empty(3)   # per component (see _rotor)
+    for x in range(3):
+        f_nac[x] = -c[C_NAC_M] * (g[x] + a_u[x])
+        frc_top[x] = frc_rot[x] + f_nac[x] + -c[C_YBR_M] * (g[x] + a_o[x])
+    m_q, m_u = _cross(_sub(kin.r_q, kin.r_o), frc_rot), _cross(_sub(kin.r_u, kin.r_o), f_nac)
+    m_n = _rigid(c[C_NACD2], kin.d[1], alpha_n, kin.omega_n)
+    m_g = _rigid(c[C_GEN_I], kin.c[0], alpha_g, kin.omega_g)
+    for x in range(3):
+        mom_top[x] = mom_rot[x] + m_q[x] + m_u[x] - m_n[x] - m_g[x]
     b1, b3, d2, d3 = kin.b[0], kin.b[2], kin.d[1], kin.d[2]
     o = _I_LOADS + 22
     out[o], out[o + 1], out[o + 2] = _dot(frc_top, b1) * KILO, -_dot(frc_top, b3) * KILO, _dot(frc_top, d2) * KILO
@@ -171,11 +197,19 @@ def _tower(udot, kin, c, m_tn, frc_rot, mom_rot, out):
     frc_base = frc_top.copy()
     mom_t = np.zeros(3)
     r_base = np.array([0.0, c[C_TWR_BS], 0.0])
+    ft = np.empty(3)
     for n in range(m_tn.size):
-        ft = -m_tn[n] * (g + _acc(kin.a_t_t[n], kin.v_t[n], udot))
-        frc_base += ft
-        mom_t += _cross(kin.r_t[n] - r_base, ft)
-    mom_base = mom_top + _cross(kin.r_o - r_base, frc_top) + mom_t
+        a_t = _acc(kin.a_t_t[n], kin.v_t[n], udot)
+        for x in range(3):
+            ft[x] = -m_tn[n] * (g[x] + a_t[x])
+        m_t = _cross(_sub(kin.r_t[n], r_base), ft)
+        for x in range(3):
+            frc_base[x] += ft[x]
+            mom_t[x] += m_t[x]
+    m_o = _cross(_sub(kin.r_o, r_base), frc_top)
+    mom_base = np.empty(3)
+    for x in range(3):
+        mom_base[x] = mom_top[x] + m_o[x] + mom_t[x]
     out[o + 13], out[o + 14] = frc_base[0] * KILO, -frc_base[2] * KILO
     out[o + 15], out[o + 16], out[o + 17] = mom_base[0] * KILO, -mom_base[2] * KILO, mom_base[1] * KILO
 

@@ -24,7 +24,7 @@ from backends.kane_native import fast_layout as lay
 from backends.kane_native.fast_assembly import rhs
 from harness.spec.dofs import I_BLADE0, I_DRTR, I_GEAZ, I_TFA1, I_TSS1, NB, NDOF
 
-__all__ = ["abm4_step", "angle_interp", "check_step", "equal_reals", "level_udot", "stage_inputs",
+__all__ = ["abm4_step", "angle_interp", "check_step", "equal_reals", "extrapolate", "level_udot", "stage_inputs",
            "to_elastodyn"]
 
 TWO_PI = 2.0 * math.pi
@@ -53,6 +53,18 @@ def angle_interp(a_n: float, a_next: float, s: float) -> float:
 
 
 @njit(cache=True)
+def extrapolate(cur, prev, s):
+    """``cur + s (cur - prev)`` element by element for (B, M, 3) arrays (an explicit loop: numba compiles a
+    whole-array expression of 3-d arrays about four times slower, to the same numbers)."""
+    out = np.empty_like(cur)
+    for k in range(cur.shape[0]):
+        for n in range(cur.shape[1]):
+            for c in range(cur.shape[2]):
+                out[k, n, c] = cur[k, n, c] + s * (cur[k, n, c] - prev[k, n, c])
+    return out
+
+
+@njit(cache=True)
 def stage_inputs(tt, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0):
     """ElastoDyn's inputs at the stage time ``tt`` of the step from ``t0`` (length ``dt``): ``(pitch, bf, bm,
     ext)``. ``servo`` (2, 3 + 2): rows ``out_n``, ``out_n+1`` with the pitch per blade, ``GenTrq`` and ``YawMom``,
@@ -66,7 +78,7 @@ def stage_inputs(tt, t0, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0):
     ext = ext0.copy()
     ext[lay.E_GEN] = servo[0, NB] + sc_ * (servo[1, NB] - servo[0, NB])
     ext[lay.E_YAW] = servo[0, NB + 1] + sc_ * (servo[1, NB + 1] - servo[0, NB + 1])
-    return pitch, bf_cur + s * (bf_cur - bf_prev), bm_cur + s * (bm_cur - bm_prev), ext
+    return pitch, extrapolate(bf_cur, bf_prev, s), extrapolate(bm_cur, bm_prev, s), ext
 
 
 @njit(cache=True)
@@ -91,18 +103,33 @@ def abm4_step(n, t, dt, x, f_n, hist, servo, bf_cur, bm_cur, bf_prev, bm_prev, e
     h = dt
     a = (sc, bl, tw, kc, active)
     status = 0
+    m = x.size     # explicit loops over the state: numba compiles them faster than whole-array expressions
+    x_new = np.empty(m)
     if n <= 2:
         k1 = f_n
-        k2, s2 = _stage_rhs(t + 0.5 * h, x + 0.5 * h * k1, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
-        k3, s3 = _stage_rhs(t + 0.5 * h, x + 0.5 * h * k2, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
-        k4, s4 = _stage_rhs(t + h, x + h * k3, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        xs = np.empty(m)
+        for i in range(m):
+            xs[i] = x[i] + 0.5 * h * k1[i]
+        k2, s2 = _stage_rhs(t + 0.5 * h, xs, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        xs = np.empty(m)
+        for i in range(m):
+            xs[i] = x[i] + 0.5 * h * k2[i]
+        k3, s3 = _stage_rhs(t + 0.5 * h, xs, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
+        xs = np.empty(m)
+        for i in range(m):
+            xs[i] = x[i] + h * k3[i]
+        k4, s4 = _stage_rhs(t + h, xs, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
         status = max(s2, s3, s4)
-        x_new = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        for i in range(m):
+            x_new[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     else:
         f0, f1, f2, f3 = hist[0], hist[1], hist[2], hist[3]
-        xp = x + (h / 24.0) * (55.0 * f0 - 59.0 * f1 + 37.0 * f2 - 9.0 * f3)
+        xp = np.empty(m)
+        for i in range(m):
+            xp[i] = x[i] + (h / 24.0) * (55.0 * f0[i] - 59.0 * f1[i] + 37.0 * f2[i] - 9.0 * f3[i])
         fp, status = _stage_rhs(t + h, xp, t, dt, servo, bf_cur, bm_cur, bf_prev, bm_prev, ext0, *a)
-        x_new = x + (h / 24.0) * (9.0 * fp + 19.0 * f0 - 5.0 * f1 + f2)
+        for i in range(m):
+            x_new[i] = x[i] + (h / 24.0) * (9.0 * fp[i] + 19.0 * f0[i] - 5.0 * f1[i] + f2[i])
     if status != 0:
         return x_new, 1
     return x_new, check_step(x_new)
