@@ -6,7 +6,10 @@ the clamped root in the pitched blade frame b = (j1, j2, j3); its modal coordina
 ``ObjectGenericODE2`` on the same modal coordinates carries, per step,
 
 * the geometric stiffness ``K_G = omega_perp^2 K_omega + (e_z . j3) K_grav`` from the blade frame's current
-  angular velocity and direction (:mod:`backends.exudyn.stiffening`), and
+  angular velocity and direction (:mod:`backends.exudyn.stiffening`),
+* the Coriolis coupling of the axial shortening as the damping matrix ``-G(omega, q)`` (skew, so the modal
+  rates enter implicitly within the step; omega and q from the step start), its force and moment on the
+  floating frame as two loads set at the step start (:class:`backends.exudyn.stiffening.AxialCoriolis`), and
 * the modal part of the aerodynamic loads (see :meth:`ModalBlades.apply_point_loads`).
 
 Tip deflections are ElastoDyn's: ``d_j = (sum phi_m,tip q_m, sum psi_m,tip q_m)`` in (j1, j2), so
@@ -23,7 +26,7 @@ import numpy as np
 
 from backends.exudyn import frames
 from backends.exudyn.modal_bodies import blade_body
-from backends.exudyn.stiffening import blade_state_factors, blade_stiffening
+from backends.exudyn.stiffening import axial_coriolis, blade_state_factors, blade_stiffening
 from backends.exudyn.turbine import (
     FlexibleBody,
     TurbineModel,
@@ -88,6 +91,12 @@ class ModalBlades:
     #: each blade's current pitch (rad): the case's initial ``BlPitch`` unless a ServoDyn drives it
     #: (:meth:`prescribe_pitch`; updated at every step start by :class:`backends.exudyn.servo.ExudynServo`)
     pitch: np.ndarray | None = None
+    #: True once :meth:`prescribe_pitch` drives the root clamps: the aerodynamic kinematics then drop the
+    #: pitch rate as ElastoDyn with ``PitchDOF = False`` does (:meth:`kinematics`)
+    pitch_driven: bool = False
+    #: :class:`backends.exudyn.stiffening.AxialCoriolis` of the blades and its per-blade (force, torque) loads
+    coriolis: Any = None
+    coriolis_loads: list[tuple[Any, Any]] = field(default_factory=list)
     sensors: dict[str, list[Any]] = field(default_factory=dict)
     _force: list[Any] = field(default_factory=list)
     _torque: list[Any] = field(default_factory=list)
@@ -115,7 +124,7 @@ class ModalBlades:
         mbs, geo, init, p = model.mbs, model.geometry, model.init, model.params
         data = blade_body(p.blade)
         omega = init.rotor_speed * geo.r_shaft[:, 0]
-        bodies, extra, joints = [], [], []
+        bodies, extra, joints, cor_loads = [], [], [], []
         z3 = np.zeros((3, 3))
         for k in range(p.spec.rotor.NumBl):
             root = geo.blade_roots[k]
@@ -126,13 +135,16 @@ class ModalBlades:
             extra.append(mbs.AddObject(eii.ObjectGenericODE2(
                 nodeNumbers=[body.node_modal], massMatrix=z3, stiffnessMatrix=z3, dampingMatrix=z3,
                 forceVector=[0.0, 0.0, 0.0], visualization=eii.VObjectGenericODE2(show=False))))
+            cor_loads.append((mbs.AddLoad(eii.LoadForceVector(markerNumber=body.marker_ref, loadVector=[0.0] * 3)),
+                              mbs.AddLoad(eii.LoadTorqueVector(markerNumber=body.marker_ref, loadVector=[0.0] * 3))))
             for i, flag in enumerate(BLADE_MODE_FLAGS):
                 if not model.case.dofs[flag]:
                     _lock_coordinate(mbs, model.marker_ground_coord, body.node_modal, i,
                                      float(init.q_blade[i]))
             bodies.append(body)
         stiff = blade_stiffening(p.blade, p.spec.rotor.HubRad, model.gravity)
-        return cls(model=model, bodies=bodies, extra_ode2=extra, root_joints=joints, stiffening=stiff)
+        return cls(model=model, bodies=bodies, extra_ode2=extra, root_joints=joints, stiffening=stiff,
+                   coriolis=axial_coriolis(p.blade), coriolis_loads=cor_loads)
 
     def prescribe_pitch(self, pitch: Any) -> None:
         """Drive each blade's rotation about its pitch axis by ``pitch`` (a
@@ -143,11 +155,13 @@ class ModalBlades:
         of Exudyn's Tait-Bryan offset angles, applied to the hub-side frame in the index-3 constraints, so the
         blade frame is ``[i1 i2 i3] Rz(-theta_k(t))`` exactly, ``frames.pitched_rotation``). The pitch rate
         then enters the blade's velocities and inertia forces through the constraint (ElastoDyn with
-        ``PitchDOF = False`` drops it: a pitch-rate times blade-inertia difference, second order here).
+        ``PitchDOF = False`` drops it: a pitch-rate times blade-inertia difference, second order here); the
+        aerodynamic kinematics drop it as ElastoDyn does (:attr:`pitch_driven`).
         """
         mbs, ref = self.model.mbs, float(self.model.init.pitch)
         for k, joint in enumerate(self.root_joints):
             mbs.SetObjectParameter(joint, "offsetUserFunction", pitch.root_offset(k, ref))
+        self.pitch_driven = True
 
     def root_moments(self, pitch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``RootMxc``, ``RootMyc`` (N m) of every blade in the coned frame from the root clamps' torques in the
@@ -185,21 +199,37 @@ class ModalBlades:
 
     # ------------------------------------------------------------------ per step
     def update_stiffening(self) -> None:
-        """Per-step terms: K_G of every blade from its frame's current spin and direction (ElastoDyn's axial
-        shortening) and the gravity moment of the deflection (:func:`turbine.update_gravity_torque`)."""
+        """Per-step terms of ElastoDyn's axial shortening from every blade frame's spin and direction and the
+        modal state at the step start: K_G, the Coriolis damping matrix ``-G`` and the Coriolis force and
+        moment on the floating frame (:mod:`backends.exudyn.stiffening`); and the gravity moment of the
+        deflection (:func:`turbine.update_gravity_torque`)."""
         import exudyn as exu
 
         mbs = self.model.mbs
         for body in self.bodies:
             update_gravity_torque(mbs, body, self.model.gravity)
         ov, cur = exu.OutputVariableType, exu.ConfigurationType.Current
-        for body, obj in zip(self.bodies, self.extra_ode2, strict=True):
-            omega = mbs.GetNodeOutput(body.node_ref, ov.AngularVelocity, cur)
-            rot = mbs.GetNodeOutput(body.node_ref, ov.RotationMatrix, cur).reshape(3, 3)
-            w2, up = blade_state_factors(omega, rot[:, 2])
+        nb = len(self.bodies)
+        w_b, q, qd, rots = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 3, 3))
+        for k, (body, obj) in enumerate(zip(self.bodies, self.extra_ode2, strict=True)):
+            omega = np.asarray(mbs.GetNodeOutput(body.node_ref, ov.AngularVelocity, cur))
+            rots[k] = mbs.GetNodeOutput(body.node_ref, ov.RotationMatrix, cur).reshape(3, 3)
+            w_b[k] = rots[k].T @ omega
+            q[k] = mbs.GetNodeOutput(body.node_modal, ov.Coordinates, cur)
+            qd[k] = mbs.GetNodeOutput(body.node_modal, ov.Coordinates_t, cur)
+            w2, up = blade_state_factors(omega, rots[k][:, 2])
             mat = exu.MatrixContainer()
             mat.SetWithDenseMatrix(self.stiffening.matrix(w2, up), useDenseMatrix=True)
             mbs.SetObjectParameter(obj, "stiffnessMatrix", mat)
+        gyro = self.coriolis.gyroscopic(w_b, q)
+        force, moment = self.coriolis.frame_loads(w_b, q, qd)
+        for k, obj in enumerate(self.extra_ode2):
+            mat = exu.MatrixContainer()
+            mat.SetWithDenseMatrix(-gyro[k], useDenseMatrix=True)
+            mbs.SetObjectParameter(obj, "dampingMatrix", mat)
+            f_load, m_load = self.coriolis_loads[k]
+            mbs.SetLoadParameter(f_load, "loadVector", (rots[k] @ force[k]).tolist())
+            mbs.SetLoadParameter(m_load, "loadVector", (rots[k] @ moment[k]).tolist())
 
     def kinematics(self) -> BladeKinematics:
         """Positions, velocities and elastic rotations of the blade line mesh (root, BldNodes nodes, tip).
@@ -230,6 +260,10 @@ class ModalBlades:
         # local (j-frame) displacements and rates at the mesh points, (B, M) each
         x1, x2, x3 = q @ phi, q @ psi, span - 0.5 * np.einsum("kbm,kb->km", sq, q)
         v1, v2, v3 = qd @ phi, qd @ psi, -np.einsum("kbm,kb->km", sq, qd)
+        if self.pitch_driven:   # ElastoDyn's PitchDOF = False: no pitch rate in the blade's motion
+            w_hub = np.ravel(mbs.GetObjectOutputBody(self.model.hub, ov.AngularVelocity,
+                                                     localPosition=[0.0, 0.0, 0.0], configuration=cur))
+            w = w - np.einsum("ka,ka->k", w - w_hub, a[:, :, 2])[:, None] * a[:, :, 2]
         j1, j2, j3 = a[:, None, :, 0], a[:, None, :, 1], a[:, None, :, 2]
         rel = x1[..., None] * j1 + x2[..., None] * j2 + x3[..., None] * j3
         pos = r0[:, None] + rel
