@@ -26,7 +26,7 @@ import numpy as np
 
 from backends.exudyn import frames
 from backends.exudyn.modal_bodies import blade_body
-from backends.exudyn.stiffening import axial_coriolis, blade_state_factors, blade_stiffening
+from backends.exudyn.stiffening import axial_coriolis, blade_stiffening
 from backends.exudyn.turbine import (
     FlexibleBody,
     TurbineModel,
@@ -209,27 +209,25 @@ class ModalBlades:
         for body in self.bodies:
             update_gravity_torque(mbs, body, self.model.gravity)
         ov, cur = exu.OutputVariableType, exu.ConfigurationType.Current
-        nb = len(self.bodies)
-        w_b, q, qd, rots = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros((nb, 3, 3))
-        for k, (body, obj) in enumerate(zip(self.bodies, self.extra_ode2, strict=True)):
-            omega = np.asarray(mbs.GetNodeOutput(body.node_ref, ov.AngularVelocity, cur))
-            rots[k] = mbs.GetNodeOutput(body.node_ref, ov.RotationMatrix, cur).reshape(3, 3)
-            w_b[k] = rots[k].T @ omega
-            q[k] = mbs.GetNodeOutput(body.node_modal, ov.Coordinates, cur)
-            qd[k] = mbs.GetNodeOutput(body.node_modal, ov.Coordinates_t, cur)
-            w2, up = blade_state_factors(omega, rots[k][:, 2])
-            mat = exu.MatrixContainer()
-            mat.SetWithDenseMatrix(self.stiffening.matrix(w2, up), useDenseMatrix=True)
-            mbs.SetObjectParameter(obj, "stiffnessMatrix", mat)
-        gyro = self.coriolis.gyroscopic(w_b, q)
-        force, moment = self.coriolis.frame_loads(w_b, q, qd)
+        get = mbs.GetNodeOutput
+        omega = np.array([get(b.node_ref, ov.AngularVelocity, cur) for b in self.bodies])
+        rots = np.array([get(b.node_ref, ov.RotationMatrix, cur) for b in self.bodies]).reshape(-1, 3, 3)
+        q = np.array([get(b.node_modal, ov.Coordinates, cur) for b in self.bodies])
+        qd = np.array([get(b.node_modal, ov.Coordinates_t, cur) for b in self.bodies])
+        w_b = np.einsum("kxa,kx->ka", rots, omega)                  # body-frame components
+        # omega_perp^2 = |omega|^2 - (omega . j3)^2 and e_z . j3 (blade_state_factors, all blades at once)
+        k_geo = self.stiffening.matrices((w_b[:, :2] ** 2).sum(axis=1), rots[:, 2, 2])
+        gyro, force, moment = self.coriolis.evaluate(w_b, q, qd)
+        f_in = np.einsum("kxa,ka->kx", rots, force)
+        m_in = np.einsum("kxa,ka->kx", rots, moment)
         for k, obj in enumerate(self.extra_ode2):
-            mat = exu.MatrixContainer()
-            mat.SetWithDenseMatrix(-gyro[k], useDenseMatrix=True)
-            mbs.SetObjectParameter(obj, "dampingMatrix", mat)
+            for name, value in (("stiffnessMatrix", k_geo[k]), ("dampingMatrix", -gyro[k])):
+                mat = exu.MatrixContainer()
+                mat.SetWithDenseMatrix(value, useDenseMatrix=True)
+                mbs.SetObjectParameter(obj, name, mat)
             f_load, m_load = self.coriolis_loads[k]
-            mbs.SetLoadParameter(f_load, "loadVector", (rots[k] @ force[k]).tolist())
-            mbs.SetLoadParameter(m_load, "loadVector", (rots[k] @ moment[k]).tolist())
+            mbs.SetLoadParameter(f_load, "loadVector", f_in[k].tolist())
+            mbs.SetLoadParameter(m_load, "loadVector", m_in[k].tolist())
 
     def kinematics(self) -> BladeKinematics:
         """Positions, velocities and elastic rotations of the blade line mesh (root, BldNodes nodes, tip).

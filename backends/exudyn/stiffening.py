@@ -59,6 +59,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from harness.physics.structure import BladeParameters, TowerParameters
 
@@ -77,6 +78,11 @@ class BladeStiffening:
     def matrix(self, omega_perp_sq: float, up_component: float) -> np.ndarray:
         """``K_G`` (N/m) for ``omega_perp^2`` (rad^2/s^2) and ``e_z . j3`` (-)."""
         return omega_perp_sq * self.k_omega + up_component * self.k_grav
+
+    def matrices(self, omega_perp_sq: np.ndarray, up_component: np.ndarray) -> np.ndarray:
+        """``K_G`` (B, 3, 3) of several blades at once (arrays (B,) of the arguments of :meth:`matrix`)."""
+        return (np.asarray(omega_perp_sq)[:, None, None] * self.k_omega
+                + np.asarray(up_component)[:, None, None] * self.k_grav)
 
 
 def blade_stiffening(bp: BladeParameters, hub_rad: float, gravity: float) -> BladeStiffening:
@@ -97,17 +103,14 @@ def blade_state_factors(omega: np.ndarray, span_axis: np.ndarray) -> tuple[float
 
 @dataclass(frozen=True)
 class AxialCoriolis:
-    """The Coriolis terms of the blade's axial-shortening velocity (module docstring), from constant tensors.
+    """The Coriolis terms of the blade's axial-shortening velocity (module docstring).
 
-    ``t_phi``/``t_psi`` (3, 3, 3, kg): ``sum_J m_J Phi_a,J A_bc,J`` and ``sum_J m_J Psi_a,J A_bc,J``;
     ``mass`` (N,) kg the node masses ``m_J``, ``span`` (N,) m their undeflected span from the root, ``phi``/
     ``psi`` (3, N) the mode shapes at the nodes and ``axred`` (3, 3, N) 1/m the ``A_J``. Arrays over blades
     carry a leading axis B: ``omega`` (B, 3) rad/s in the blade's body frame, ``q`` (B, 3) m, ``qd`` (B, 3)
     m/s.
     """
 
-    t_phi: np.ndarray
-    t_psi: np.ndarray
     mass: np.ndarray
     span: np.ndarray
     phi: np.ndarray
@@ -116,37 +119,67 @@ class AxialCoriolis:
 
     def gyroscopic(self, omega: np.ndarray, q: np.ndarray) -> np.ndarray:
         """``G`` (B, 3, 3) (kg/s = N per m/s): modal force ``f = G qd`` (skew-symmetric)."""
-        w = np.asarray(omega, dtype=float)
-        p = np.einsum("abc,kc->kab", self.t_phi, q)     # sum_J m_J Phi_a,J s_b,J
-        s = np.einsum("abc,kc->kab", self.t_psi, q)
-        half = w[:, 1, None, None] * p - w[:, 0, None, None] * s
-        return 2.0 * (half - np.swapaxes(half, -1, -2))
+        return self.evaluate(omega, q, np.zeros_like(np.asarray(q, dtype=float)))[0]
 
     def frame_loads(self, omega: np.ndarray, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(F, M)`` (B, 3) each, N and N m, body frame: the force on the floating frame and its moment about
         the blade root."""
-        w = np.asarray(omega, dtype=float)
-        sq = np.einsum("abj,ka->kbj", self.axred, q)               # s_J = A_J q, (B, 3, N)
-        rate = np.einsum("kbj,kb->kj", sq, qd)                       # q^T A_J qd, (B, N)
-        w_perp = np.stack([w[:, 1], -w[:, 0], np.zeros(len(w))], axis=-1)        # omega x e3
-        f_nodes = 2.0 * (self.mass * rate)[..., None] * w_perp[:, None, :]      # (B, N, 3)
-        shortening = -0.5 * np.einsum("kbj,kb->kj", sq, q)                     # (B, N)
-        arm = np.stack([q @ self.phi, q @ self.psi, self.span + shortening], axis=-1)
-        # the linear FFRF's elastic Coriolis force -2 m omega x v_el acts at the unshortened arm
-        v_el = np.stack([qd @ self.phi, qd @ self.psi, np.zeros_like(rate)], axis=-1)
-        f_el = -2.0 * self.mass[:, None] * np.cross(w[:, None, :], v_el)
-        e3 = np.array([0.0, 0.0, 1.0])
-        moment = np.cross(arm, f_nodes).sum(axis=1) + np.cross(shortening[..., None] * e3, f_el).sum(axis=1)
-        return f_nodes.sum(axis=1), moment
+        _, force, moment = self.evaluate(omega, q, qd)
+        return force, moment
+
+    def evaluate(self, omega: np.ndarray, q: np.ndarray, qd: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(G, F, M)`` of all blades in one compiled call (:func:`_coriolis_terms`)."""
+        w, qq, qdd = (np.ascontiguousarray(x, dtype=float) for x in (omega, q, qd))
+        return _coriolis_terms(self.mass, self.span, self.phi, self.psi, self.axred, w, qq, qdd)
+
+
+@njit(cache=True)
+def _coriolis_terms(mass: np.ndarray, span: np.ndarray, phi: np.ndarray, psi: np.ndarray, axred: np.ndarray,
+                    omega: np.ndarray, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """G, F, M of :class:`AxialCoriolis` (module docstring), per blade k and node J with
+    ``s_J = A_J q``, ``c_a,J = w2 Phi_a,J - w1 Psi_a,J``, ``mr_J = 2 m_J (s_J . qd)`` and the arm ``x_J``:
+    ``G_ab = 2 sum m_J (c_a s_b - s_a c_b)``, ``F = sum mr_J (w2, -w1, 0)``,
+    ``M = sum mr_J (x3 w1, x3 w2, -(x1 w1 + x2 w2)) + 2 w3 sum m_J (-1/2 q^T A_J q) (v_el1, v_el2, 0)``
+    (``x_J x (w2, -w1, 0)`` and ``e3 x (-2 m_J omega x v_el,J)``)."""
+    nb, nn = q.shape[0], mass.size
+    gyro, force, moment = np.zeros((nb, 3, 3)), np.zeros((nb, 3)), np.zeros((nb, 3))
+    s = np.zeros(3)
+    c = np.zeros(3)
+    for k in range(nb):
+        w1, w2, w3 = omega[k, 0], omega[k, 1], omega[k, 2]
+        for j in range(nn):
+            x1 = x2 = v1 = v2 = rate = short = 0.0
+            for a in range(3):
+                s[a] = 0.0
+                for b in range(3):
+                    s[a] += axred[a, b, j] * q[k, b]
+                c[a] = w2 * phi[a, j] - w1 * psi[a, j]
+                x1 += phi[a, j] * q[k, a]
+                x2 += psi[a, j] * q[k, a]
+                v1 += phi[a, j] * qd[k, a]
+                v2 += psi[a, j] * qd[k, a]
+                rate += s[a] * qd[k, a]
+                short -= 0.5 * s[a] * q[k, a]
+            m2 = 2.0 * mass[j]
+            for a in range(3):
+                for b in range(3):
+                    gyro[k, a, b] += m2 * (c[a] * s[b] - s[a] * c[b])
+            mr = m2 * rate
+            x3 = span[j] + short
+            force[k, 0] += mr * w2
+            force[k, 1] -= mr * w1
+            moment[k, 0] += mr * x3 * w1 + m2 * short * w3 * v1
+            moment[k, 1] += mr * x3 * w2 + m2 * short * w3 * v2
+            moment[k, 2] -= mr * (x1 * w1 + x2 * w2)
+    return gyro, force, moment
 
 
 def axial_coriolis(bp: BladeParameters) -> AxialCoriolis:
     """The tensors of :class:`AxialCoriolis` from the element masses, mode shapes and ``AxRedBld``."""
     m = bp.elem_mass
-    return AxialCoriolis(t_phi=np.einsum("j,aj,bcj->abc", m, bp.phi, bp.axred),
-                         t_psi=np.einsum("j,aj,bcj->abc", m, bp.psi, bp.axred),
-                         mass=m.copy(), span=bp.r_nodes.copy(), phi=bp.phi.copy(), psi=bp.psi.copy(),
-                         axred=bp.axred.copy())
+    return AxialCoriolis(*(np.ascontiguousarray(x, dtype=float)
+                           for x in (m, bp.r_nodes, bp.phi, bp.psi, bp.axred)))
 
 
 def tower_gravity_stiffness(tp: TowerParameters, top_mass: float, gravity: float) -> np.ndarray:
