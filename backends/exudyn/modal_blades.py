@@ -214,14 +214,9 @@ class ModalBlades:
         rots = np.array([get(b.node_ref, ov.RotationMatrix, cur) for b in self.bodies]).reshape(-1, 3, 3)
         q = np.array([get(b.node_modal, ov.Coordinates, cur) for b in self.bodies])
         qd = np.array([get(b.node_modal, ov.Coordinates_t, cur) for b in self.bodies])
-        w_b = np.einsum("kxa,kx->ka", rots, omega)                  # body-frame components
-        # omega_perp^2 = |omega|^2 - (omega . j3)^2 and e_z . j3 (blade_state_factors, all blades at once)
-        k_geo = self.stiffening.matrices((w_b[:, :2] ** 2).sum(axis=1), rots[:, 2, 2])
-        gyro, force, moment = self.coriolis.evaluate(w_b, q, qd)
-        f_in = np.einsum("kxa,ka->kx", rots, force)
-        m_in = np.einsum("kxa,ka->kx", rots, moment)
+        k_geo, damping, f_in, m_in = self.coriolis.step_terms(self.stiffening, omega, rots, q, qd)
         for k, obj in enumerate(self.extra_ode2):
-            for name, value in (("stiffnessMatrix", k_geo[k]), ("dampingMatrix", -gyro[k])):
+            for name, value in (("stiffnessMatrix", k_geo[k]), ("dampingMatrix", damping[k])):
                 mat = exu.MatrixContainer()
                 mat.SetWithDenseMatrix(value, useDenseMatrix=True)
                 mbs.SetObjectParameter(obj, name, mat)

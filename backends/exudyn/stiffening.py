@@ -88,8 +88,8 @@ class BladeStiffening:
 def blade_stiffening(bp: BladeParameters, hub_rad: float, gravity: float) -> BladeStiffening:
     """The matrices of :class:`BladeStiffening` from the node masses and axial-reduction integrals."""
     m = bp.elem_mass
-    k_omega = np.einsum("j,abj->ab", m * (hub_rad + bp.r_nodes), bp.axred)
-    k_grav = -gravity * np.einsum("j,abj->ab", m, bp.axred)
+    k_omega = np.ascontiguousarray(np.einsum("j,abj->ab", m * (hub_rad + bp.r_nodes), bp.axred))
+    k_grav = np.ascontiguousarray(-gravity * np.einsum("j,abj->ab", m, bp.axred))
     return BladeStiffening(k_omega=k_omega, k_grav=k_grav)
 
 
@@ -127,11 +127,40 @@ class AxialCoriolis:
         _, force, moment = self.evaluate(omega, q, qd)
         return force, moment
 
+    def step_terms(self, stiffening: BladeStiffening, omega: np.ndarray, rots: np.ndarray, q: np.ndarray,
+                   qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(K_G, -G, F, M)`` of all blades (F, M inertial) from the inertial angular velocities ``omega``
+        (B, 3), the blade frames ``rots`` (B, 3, 3) and the modal state (:func:`_step_terms`)."""
+        args = (np.ascontiguousarray(x, dtype=float) for x in (omega, rots, q, qd))
+        return _step_terms(stiffening.k_omega, stiffening.k_grav, self.mass, self.span, self.phi, self.psi,
+                           self.axred, *args)
+
     def evaluate(self, omega: np.ndarray, q: np.ndarray, qd: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(G, F, M)`` of all blades in one compiled call (:func:`_coriolis_terms`)."""
         w, qq, qdd = (np.ascontiguousarray(x, dtype=float) for x in (omega, q, qd))
         return _coriolis_terms(self.mass, self.span, self.phi, self.psi, self.axred, w, qq, qdd)
+
+
+@njit(cache=True)
+def _step_terms(k_omega: np.ndarray, k_grav: np.ndarray, mass: np.ndarray, span: np.ndarray, phi: np.ndarray,
+                psi: np.ndarray, axred: np.ndarray, omega: np.ndarray, rots: np.ndarray, q: np.ndarray,
+                qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per-step matrices and loads of all blades from the inertial ``omega`` (B, 3) and the frames ``rots``
+    (B, 3, 3, columns j1, j2, j3): ``K_G = (w1^2 + w2^2) K_omega + rots[2, 2] K_grav`` (w body-frame,
+    ``omega_perp^2`` and ``e_z . j3``), the damping matrix ``-G`` and F, M in inertial components."""
+    nb = q.shape[0]
+    w_b = np.zeros((nb, 3))
+    for k in range(nb):
+        w_b[k] = rots[k].T @ omega[k]
+    gyro, force, moment = _coriolis_terms(mass, span, phi, psi, axred, w_b, q, qd)
+    k_geo = np.zeros((nb, 3, 3))
+    f_in, m_in = np.zeros((nb, 3)), np.zeros((nb, 3))
+    for k in range(nb):
+        k_geo[k] = (w_b[k, 0] ** 2 + w_b[k, 1] ** 2) * k_omega + rots[k, 2, 2] * k_grav
+        f_in[k] = rots[k] @ force[k]
+        m_in[k] = rots[k] @ moment[k]
+    return k_geo, -gyro, f_in, m_in
 
 
 @njit(cache=True)

@@ -101,3 +101,25 @@ def test_no_terms_without_spin_and_no_pitch_rate_in_the_shortening_terms(blade) 
     force, _ = cor.frame_loads(pitch_rate, q, qd)
     assert np.abs(cor.gyroscopic(pitch_rate, q)).max() == 0.0
     assert np.abs(force).max() == 0.0
+
+
+def test_step_terms_are_the_body_frame_terms_in_inertial_components(blade) -> None:
+    """The per-step kernel: K_G from (omega_perp^2, e_z . j3), the damping matrix -G and F, M rotated to the
+    inertial frame, for blades in arbitrary orientations."""
+    from backends.exudyn.stiffening import blade_state_factors, blade_stiffening
+
+    p = turbine_parameters(default_spec())
+    stiff = blade_stiffening(blade, p.spec.rotor.HubRad, 9.80665)
+    cor = axial_coriolis(blade)
+    rng = np.random.default_rng(5)
+    rots = np.array([_rotation(rng.normal(size=3), 1.0) for _ in range(3)])
+    omega, q, qd = rng.normal(size=(3, 3)), rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
+    k_geo, damping, f_in, m_in = cor.step_terms(stiff, omega, rots, q, qd)
+    w_b = np.einsum("kxa,kx->ka", rots, omega)
+    gyro, force, moment = cor.evaluate(w_b, q, qd)
+    for k in range(3):
+        expected = stiff.matrix(*blade_state_factors(omega[k], rots[k][:, 2]))
+        np.testing.assert_allclose(k_geo[k], expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(damping, -gyro, rtol=1e-12)
+    np.testing.assert_allclose(f_in, np.einsum("kxa,ka->kx", rots, force), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(m_in, np.einsum("kxa,ka->kx", rots, moment), rtol=1e-12, atol=1e-9)
