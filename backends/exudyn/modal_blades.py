@@ -8,8 +8,9 @@ the clamped root in the pitched blade frame b = (j1, j2, j3); its modal coordina
 * the geometric stiffness ``K_G = omega_perp^2 K_omega + (e_z . j3) K_grav`` from the blade frame's current
   angular velocity and direction (:mod:`backends.exudyn.stiffening`),
 * the Coriolis coupling of the axial shortening as the damping matrix ``-G(omega, q)`` (skew, so the modal
-  rates enter implicitly within the step; omega and q from the step start), its force and moment on the
-  floating frame as two loads set at the step start (:class:`backends.exudyn.stiffening.AxialCoriolis`), and
+  rates enter implicitly within the step; omega and q from the step start), the shortening's inertia force
+  and moment on the floating frame as two loads set at the step start from the state and accelerations there
+  (:class:`backends.exudyn.stiffening.AxialCoriolis`), and
 * the modal part of the aerodynamic loads (see :meth:`ModalBlades.apply_point_loads`).
 
 Tip deflections are ElastoDyn's: ``d_j = (sum phi_m,tip q_m, sum psi_m,tip q_m)`` in (j1, j2), so
@@ -199,10 +200,11 @@ class ModalBlades:
 
     # ------------------------------------------------------------------ per step
     def update_stiffening(self) -> None:
-        """Per-step terms of ElastoDyn's axial shortening from every blade frame's spin and direction and the
-        modal state at the step start: K_G, the Coriolis damping matrix ``-G`` and the Coriolis force and
-        moment on the floating frame (:mod:`backends.exudyn.stiffening`); and the gravity moment of the
-        deflection (:func:`turbine.update_gravity_torque`)."""
+        """Per-step terms of ElastoDyn's axial shortening from every blade frame's motion (angular velocity and
+        acceleration, root acceleration, direction) and the modal state at the step start: K_G, the Coriolis
+        damping matrix ``-G`` and the shortening's inertia force and moment on the floating frame
+        (:mod:`backends.exudyn.stiffening`); and the gravity moment of the deflection
+        (:func:`turbine.update_gravity_torque`)."""
         import exudyn as exu
 
         mbs = self.model.mbs
@@ -212,9 +214,14 @@ class ModalBlades:
         get = mbs.GetNodeOutput
         omega = np.array([get(b.node_ref, ov.AngularVelocity, cur) for b in self.bodies])
         rots = np.array([get(b.node_ref, ov.RotationMatrix, cur) for b in self.bodies]).reshape(-1, 3, 3)
+        alpha = np.array([get(b.node_ref, ov.AngularAcceleration, cur) for b in self.bodies])
+        acc0 = np.array([get(b.node_ref, ov.Acceleration, cur) for b in self.bodies])
         q = np.array([get(b.node_modal, ov.Coordinates, cur) for b in self.bodies])
         qd = np.array([get(b.node_modal, ov.Coordinates_t, cur) for b in self.bodies])
-        k_geo, damping, f_in, m_in = self.coriolis.step_terms(self.stiffening, omega, rots, q, qd)
+        qdd = np.array([get(b.node_modal, ov.Coordinates_tt, cur) for b in self.bodies])
+        hub_rad = float(self.model.params.spec.rotor.HubRad)
+        k_geo, damping, f_in, m_in = self.coriolis.step_terms(self.stiffening, hub_rad, self.model.gravity, omega,
+                                                              alpha, acc0, rots, q, qd, qdd)
         for k, obj in enumerate(self.extra_ode2):
             for name, value in (("stiffnessMatrix", k_geo[k]), ("dampingMatrix", damping[k])):
                 mat = exu.MatrixContainer()
