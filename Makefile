@@ -35,9 +35,13 @@ demo: venv
 	$(BIN)/kanewt report --case rated_steady --backends $(DEMO_BACKENDS)
 	@echo "Open reports/rated_steady/index.html in a browser (index of all reports: reports/index.html)."
 
-# The default test run (pyproject addopts: -q -m 'not nightly').
+# The default test run (pyproject addopts: -q -m 'not nightly'), on TEST_WORKERS pytest-xdist worker processes
+# (default: one per CPU; TEST_WORKERS=0 runs in one process). --dist loadgroup keeps the tests of a module that
+# share an expensive module fixture on one worker (their xdist_group mark); the workers share the gates'
+# simulations (tests/conftest.py).
+TEST_WORKERS ?= auto
 test: venv
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup
 
 lint: venv
 	$(BIN)/ruff check .

@@ -8,12 +8,20 @@ the repository root on developer machines and in CI. Tests that need it skip whe
 from __future__ import annotations
 
 import functools
+import os
+import pickle
 import shutil
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
+try:
+    import fcntl
+except ImportError:  # not POSIX: no cross-process locks, each xdist worker simulates for itself
+    fcntl = None  # type: ignore[assignment]
+
+from harness.atomicio import atomic_write
 from harness.paths import SHARED_DIR
 from harness.results import Result
 from harness.run.inputs import case_inputs
@@ -82,23 +90,62 @@ def reference_deck(tmp_path: Path, shared_dir: Path) -> Callable[[str], Path]:
     return make
 
 
-@functools.cache
-def _simulation(backend: str, case_name: str, tmax: float) -> Result:
+def _run_read_only(backend: str, case_name: str, tmax: float) -> Result:
     """``backend`` on the case ``case_name`` (its turbine and case as the gates build them,
-    :func:`harness.run.inputs.case_inputs`) over the first ``tmax`` s; its arrays are read-only (shared)."""
+    :func:`harness.run.inputs.case_inputs`) over the first ``tmax`` s."""
     spec, case = case_inputs(case_name)
-    result = run_backend(backend, spec, case.with_sim(tmax=tmax))
+    return run_backend(backend, spec, case.with_sim(tmax=tmax))
+
+
+def _shared_run(folder: Path, backend: str, case_name: str, tmax: float) -> Result:
+    """The run of :func:`_run_read_only`, simulated by the first pytest-xdist worker that asks for it and read
+    back (pickled: the same arrays bit for bit) by the others. A lock file per run makes a second worker wait
+    for the first instead of repeating the simulation; an interrupted run leaves no result file."""
+    path = folder / f"{backend}-{case_name}-{tmax!r}.pickle"
+    with open(path.with_suffix(".lock"), "a+b") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            if path.is_file():
+                return pickle.loads(path.read_bytes())
+            result = _run_read_only(backend, case_name, tmax)
+            with atomic_write(path, "wb") as fh:
+                pickle.dump(result, fh, protocol=pickle.HIGHEST_PROTOCOL)
+            return result
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+@functools.cache
+def _simulation(backend: str, case_name: str, tmax: float, share: Path | None = None) -> Result:
+    """:func:`_run_read_only` once per process (once per test run with ``share``, the folder the xdist workers
+    share); its arrays are read-only (shared)."""
+    if share is None:
+        result = _run_read_only(backend, case_name, tmax)
+    else:
+        result = _shared_run(share, backend, case_name, tmax)
     for array in (result.time, *result.channels.values()):
         array.flags.writeable = False
     return result
 
 
+def xdist_shared_dir(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path | None:
+    """A folder that every pytest-xdist worker of this test run sees (the parent of the workers' base
+    temporary folders), or None when the tests run in one process (or without ``fcntl`` locks)."""
+    if not os.environ.get("PYTEST_XDIST_WORKER") or fcntl is None:
+        return None
+    folder = tmp_path_factory.getbasetemp().parent / name
+    folder.mkdir(exist_ok=True)
+    return folder
+
+
 @pytest.fixture(scope="session")
-def simulated() -> Callable[[str, str, float], Result]:
+def simulated(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str, float], Result]:
     """``simulated(backend, case_name, tmax)``: the result of that run, simulated once per session.
 
     The default-run gates (``tests/verify/test_gates.py``, each case over its ``ci_tmax``) and the backend tests
     that check the same record (e.g. kane_native and exudyn on 20 s of ``rated_steady`` and of the free decays)
-    share one simulation instead of repeating it. The result is shared: its arrays are read-only.
+    share one simulation instead of repeating it; with pytest-xdist (``make test`` runs ``-n auto``) the workers
+    share it too (:func:`_shared_run`). The result is shared: its arrays are read-only.
     """
-    return _simulation
+    share = xdist_shared_dir(tmp_path_factory, "kanewt-simulated")
+    return functools.partial(_simulation, share=share)

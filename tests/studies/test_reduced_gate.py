@@ -6,9 +6,11 @@ Stored numbers live in ``reference/reduced/`` (:mod:`harness.studies.loss_of_dyn
 * ``short_study.json``: the short study (full, reduced and kicked reduced model over 50 s of
   ``rated_steady``, about 95 s on a quiet 2-core machine), re-run by the default run and compared number by
   number to 1e-6; its findings are checked on the fresh numbers (the reduced model's part of them, the
-  side-to-side motion not excited, also on the 20 s run);
+  side-to-side motion not excited, also on the 20 s run); the run files it stores, read back and analysed
+  again, give the same numbers (as ``kanewt study loss --reuse`` does);
 * ``study.json``: every number of ``reports/loss_of_dynamics.json``; the whole study (13 runs of 100 s,
-  about 10 min) is repeated under ``nightly`` and its findings are checked on the fresh numbers.
+  about 10 min) is repeated under ``nightly``, its findings are checked on the fresh numbers and its stored
+  run files analysed again.
 
 Refresh with ``kanewt study loss --short --write-golden`` (short_study.json and short_run.json) and
 ``kanewt study loss --write-golden`` (study.json).
@@ -16,18 +18,18 @@ Refresh with ``kanewt study loss --short --write-golden`` (short_study.json and 
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from harness.paths import REPORTS_DIR
 from harness.spec import default_spec
 from harness.spec.cases import get_case
 from harness.studies.loss_of_dynamics import golden
 from harness.studies.loss_of_dynamics.metrics import claim
 from harness.studies.loss_of_dynamics.modes import modal_summary
-from harness.studies.loss_of_dynamics.runs import FULL, SHORT
+from harness.studies.loss_of_dynamics.runs import FULL, SHORT, StudyConfig
 from harness.studies.loss_of_dynamics.study import analyse, load_runs, study
 
 
@@ -37,10 +39,17 @@ def stored() -> dict:
 
 
 @pytest.fixture(scope="module")
-def short_numbers(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """The short study, run now."""
-    report = study(tmp_path_factory.mktemp("loss_short"), SHORT, log=lambda _msg: None)
-    return golden.study_numbers(report)
+def short_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    """The short study, run now: its output folder (report and run files) and its numbers."""
+    out = tmp_path_factory.mktemp("loss_short")
+    report = study(out, SHORT, log=lambda _msg: None)
+    return out, golden.study_numbers(report)
+
+
+@pytest.fixture(scope="module")
+def short_numbers(short_study: tuple[Path, dict[str, Any]]) -> dict[str, Any]:
+    """The numbers of the short study run now."""
+    return short_study[1]
 
 
 def _ss(numbers: dict, key: str) -> dict:
@@ -115,14 +124,22 @@ def test_structural_modes_match_stored(stored) -> None:
     assert not diff, "\n".join(diff)
 
 
+def _reanalysed(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
+    """The numbers of the study's analysis of the run files a study stored in ``out_dir`` (read back, as
+    ``kanewt study loss --reuse`` does)."""
+    return golden.study_numbers(analyse(load_runs(out_dir, config), config))
+
+
 @pytest.mark.gate
-def test_stored_runs_give_the_stored_numbers(stored) -> None:
-    """The analysis of the stored run files (reports/loss_of_dynamics/*.out.gz) reproduces study.json."""
-    if not (REPORTS_DIR / FULL.name / "full.out.gz").is_file():
-        pytest.skip("the study's run files are not in reports/loss_of_dynamics/")
-    found = golden.study_numbers(analyse(load_runs(REPORTS_DIR, FULL), FULL))
-    diff = golden.compare(found, stored, rtol=1e-9, atol=1e-12)
+def test_stored_runs_give_the_stored_numbers(short_study: tuple[Path, dict[str, Any]]) -> None:
+    """The analysis of the run files the short study stored (``<out>/loss_of_dynamics_short/*.out.gz``, read
+    back) reproduces the numbers of the study itself (1e-9 relative), and so short_study.json; the report file
+    it wrote holds the same numbers. (The full study's run files get the same check in the nightly run.)"""
+    out, numbers = short_study
+    diff = golden.compare(_reanalysed(out, SHORT), numbers, rtol=1e-9, atol=1e-12)
     assert not diff, "\n".join(diff)
+    written = golden.study_numbers(json.loads((out / f"{SHORT.name}.json").read_text()))
+    assert not golden.compare(written, numbers, rtol=1e-12, atol=0.0)
 
 
 @pytest.mark.nightly
@@ -133,3 +150,5 @@ def test_full_study_reproduces_stored_numbers(stored, tmp_path: Path) -> None:
     diff = golden.compare(found, stored, rtol=1e-5, atol=1e-9)
     assert not diff, "\n".join(diff)
     _assert_findings(found, tower_rotation=True)
+    diff = golden.compare(_reanalysed(tmp_path, FULL), found, rtol=1e-9, atol=1e-12)
+    assert not diff, "stored run files re-analysed: " + "\n".join(diff)

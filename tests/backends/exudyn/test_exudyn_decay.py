@@ -62,12 +62,11 @@ def test_free_decay_matches_kane_native(decay, simulated) -> None:
     assert not failures, f"{case_name} vs kane_native: " + "; ".join(failures)
 
 
-def test_spinning_decay_conserves_what_it_should(decay) -> None:
+def test_spinning_decay_conserves_what_it_should(simulated) -> None:
     """Without generator torque and aerodynamics the rotor speed only oscillates about its initial value (the
-    drivetrain damper acts on the twist rate), and the generator turns at GBRatio times the LSS speed."""
-    case_name, res = decay
-    if case_name != "free_decay_spinning":
-        pytest.skip("spinning case only")
+    drivetrain damper acts on the twist rate), and the generator turns at GBRatio times the LSS speed (the
+    spinning case only: the parked rotor does not turn)."""
+    res = simulated("exudyn", "free_decay_spinning", CI_SECONDS)
     assert np.mean(res["RotSpeed"]) == pytest.approx(12.1, rel=0.002)
     assert res["GenSpeed"] == pytest.approx(97.0 * res["LSSGagVxa"], rel=1e-12)
 
