@@ -38,6 +38,10 @@ def stored() -> dict:
     return golden.load("study.json")
 
 
+#: The tests that read the short study run once by the module fixture :func:`short_study` (one xdist worker).
+SHORT_STUDY = pytest.mark.xdist_group("loss_of_dynamics_short_study")
+
+
 @pytest.fixture(scope="module")
 def short_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
     """The short study, run now: its output folder (report and run files) and its numbers."""
@@ -95,6 +99,7 @@ def test_short_reduced_run_matches_stored_numbers() -> None:
 
 
 @pytest.mark.gate
+@SHORT_STUDY
 def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
     """The short study run now gives every number of short_study.json (1e-6 relative)."""
     diff = golden.compare(short_numbers, golden.load("short_study.json"), rtol=1e-6, atol=1e-9)
@@ -102,6 +107,7 @@ def test_short_study_reproduces_stored_numbers(short_numbers: dict) -> None:
 
 
 @pytest.mark.gate
+@SHORT_STUDY
 def test_short_study_states_the_findings(short_numbers: dict) -> None:
     """The findings of the paper's section 4 hold on the short study run now (no tower-rotation run)."""
     _assert_findings(short_numbers, tower_rotation=False)
@@ -131,6 +137,7 @@ def _reanalysed(out_dir: Path, config: StudyConfig) -> dict[str, Any]:
 
 
 @pytest.mark.gate
+@SHORT_STUDY
 def test_stored_runs_give_the_stored_numbers(short_study: tuple[Path, dict[str, Any]]) -> None:
     """The analysis of the run files the short study stored (``<out>/loss_of_dynamics_short/*.out.gz``, read
     back) reproduces the numbers of the study itself (1e-9 relative), and so short_study.json; the report file

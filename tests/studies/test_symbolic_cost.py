@@ -24,12 +24,22 @@ from harness.studies.derivation_cost.statement import markdown_table, statement
 COUNTS = ("ops_raw", "ops_cse", "n_cse_symbols", "casadi_instructions")
 DERIVATION = symbolic_derivation()
 PAIRS = DERIVATION.pairs
+#: The measured table of the default run: the symengine pair (a few s of CPU per fresh process) on the two
+#: smallest sets. sympy's KanesMethod (``kane``, tens of s of CPU on tower1) is measured on tfa1 by
+#: :func:`test_sympy_counts_are_deterministic_under_the_measurement_seed`; the table with it on both sets is the
+#: ``nightly`` parameter of :func:`small_table`.
+SMALL_SETS = ("tfa1", "tower1")
+SMALL_METHODS = ("lagrange_se", "kane_se")
+#: The tests that read the module's measured table (one xdist worker measures it).
+SMALL_TABLE = pytest.mark.xdist_group("derivation_cost_small_table")
 
 
-def test_operation_counts_are_deterministic():
-    """Two fresh processes give identical operation counts; for symengine even with different Python hash
-    seeds (its expression order does not depend on Python's string hashing)."""
-    a = run_one(DERIVATION, "kane_se", "tower1", budget_s=120)
+@SMALL_TABLE
+def test_operation_counts_are_deterministic(small_table):
+    """Two fresh processes (the table's measurement and one more) give identical operation counts; for
+    symengine even with different Python hash seeds (its expression order does not depend on Python's string
+    hashing)."""
+    a = {(r["method"], r["dof_set"]): r for r in small_table[0]["runs"]}[("kane_se", "tower1")]
     b = run_one(DERIVATION, "kane_se", "tower1", budget_s=120)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS), {k: (a[k], b[k]) for k in COUNTS}
@@ -43,9 +53,9 @@ def test_operation_counts_are_deterministic():
     assert json.loads(out.stdout) == [a["ops_raw"], a["ops_cse"]]
 
 
-def test_sympy_counts_are_deterministic_under_the_measurement_seed(small_table):
-    rows = {(r["method"], r["dof_set"]): r for r in small_table[0]["runs"]}
-    a = rows[("kane", "tfa1")]
+def test_sympy_counts_are_deterministic_under_the_measurement_seed():
+    """sympy's KanesMethod gives identical operation counts in two fresh processes (the measurement seed)."""
+    a = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
     b = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS)
@@ -65,21 +75,28 @@ def test_unknown_dof_set_is_a_user_error():
     assert resolve_dofs("B1F1, TFA1") == ("TFA1,B1F1", ("TFA1", "B1F1"))
 
 
-@pytest.fixture(scope="module")
-def small_table(tmp_path_factory):
+@pytest.fixture(scope="module", params=[SMALL_METHODS, pytest.param((*SMALL_METHODS, "kane"),
+                                                                     marks=pytest.mark.nightly)],
+                ids=["symengine", "with_sympy_kane"])
+def small_table(request, tmp_path_factory):
+    """The hierarchy measured on :data:`SMALL_SETS` with the parameter's methods (fresh processes): the table
+    and the JSON file it was written to."""
     out = tmp_path_factory.mktemp("cost") / "cost.json"
-    table = hierarchy.run_hierarchy(DERIVATION, ["tfa1", "tower1"], ["lagrange_se", "kane_se", "kane"],
-                                    budget_s=90.0, repeats=1, compile_c=False, out=out)
+    table = hierarchy.run_hierarchy(DERIVATION, list(SMALL_SETS), list(request.param), budget_s=90.0, repeats=1,
+                                    compile_c=False, out=out)
     return table, out
 
 
+@SMALL_TABLE
 def test_table_records_each_run(small_table):
     table, out = small_table
+    methods = table["meta"]["methods"]
+    assert set(SMALL_METHODS) <= set(methods)
     assert json.loads(out.read_text())["runs"] == json.loads(json.dumps(table["runs"], default=str))
     rows = {(r["method"], r["dof_set"]): r for r in table["runs"]}
-    assert set(rows) == {(m, s) for m in ("lagrange_se", "kane_se", "kane") for s in ("tfa1", "tower1")}
-    for s in ("tfa1", "tower1"):
-        for m in ("lagrange_se", "kane_se", "kane"):
+    assert set(rows) == {(m, s) for m in methods for s in SMALL_SETS}
+    for s in SMALL_SETS:
+        for m in methods:
             r = rows[(m, s)]
             assert r["status"] == "ok" and r["n_dof"] == len(DOF_SETS[s])
             for k in ("derive_s", "ops_raw", "ops_cse", "cse_s", "casadi_instructions", "rhs_eval_us",
@@ -89,6 +106,7 @@ def test_table_records_each_run(small_table):
     assert table["labour"]["tower1"]["lagrange_inputs"] > table["labour"]["tower1"]["kane_inputs"]
 
 
+@SMALL_TABLE
 def test_ratios_slopes_and_statement(small_table):
     table, _ = small_table
     rows = {(r["method"], r["dof_set"]): r for r in table["runs"]}
@@ -122,6 +140,7 @@ def test_censored_ratios_are_bounds():
     assert "sympy: Kane derives faster than Lagrange on 2 of 2 DOF sets." in text
 
 
+@SMALL_TABLE
 def test_figure_is_a_png(small_table):
     table, _ = small_table
     png = figure_png(table)
