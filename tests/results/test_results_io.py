@@ -282,12 +282,14 @@ class TestSharedOpenFAST:
         assert r.time[-1] == 60.0
 
     def test_big_file_reads_fast(self) -> None:
+        """The 10001 x 147 rated_steady.out reads in under 3 s of CPU time (this process's CPU, not wall time:
+        the bound holds on a loaded machine and beside other pytest-xdist workers)."""
         path = SHARED / "rated_steady" / "rated_steady.out"
-        t0 = _time.perf_counter()
+        t0 = _time.process_time()
         r = read_out(path)
-        elapsed = _time.perf_counter() - t0
+        elapsed = _time.process_time() - t0
         assert r.matrix().shape == (10001, 147)
-        assert elapsed < 3.0, f"reading {path.name} took {elapsed:.2f} s"
+        assert elapsed < 3.0, f"reading {path.name} took {elapsed:.2f} s of CPU"
 
 
 # ---------------------------------------------------------------------- .outb
