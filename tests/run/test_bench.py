@@ -7,6 +7,7 @@ Timings are never asserted here: the documents are synthetic, or only their stru
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -63,6 +64,10 @@ def test_bench_compare_command_exit_code(tmp_path: Path) -> None:
 def test_a_short_run_of_the_suite_stores_json_with_machine_info(tmp_path: Path,
                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("KANEWT_BENCH_ROUNDS", "1")
+    # The suite is a pytest session of its own: under pytest-xdist (make test) the worker's PYTEST_XDIST_*
+    # variables would make pytest-benchmark take it for an xdist worker and disable the benchmarks.
+    for var in [v for v in os.environ if v.startswith("PYTEST_XDIST_")]:
+        monkeypatch.delenv(var)
     code, path = run_suite(tmp_path, select="test_full_run and kane_native and free_decay_parked", tmax=0.5)
     assert code == 0 and path.is_file()
     doc = json.loads(path.read_text())
