@@ -6,7 +6,6 @@ import gzip
 import json
 import re
 import struct
-import time as _time
 from pathlib import Path
 
 import numpy as np
@@ -281,15 +280,15 @@ class TestSharedOpenFAST:
         assert r["TTDspFA"][0] == 0.5 and r["TTDspSS"][0] == 0.30000001  # as printed by OpenFAST
         assert r.time[-1] == 60.0
 
-    def test_big_file_reads_fast(self) -> None:
-        """The 10001 x 147 rated_steady.out reads in under 3 s of CPU time (this process's CPU, not wall time:
-        the bound holds on a loaded machine and beside other pytest-xdist workers)."""
+    def test_big_file_reads_whole(self) -> None:
+        """The 10001 x 147 rated_steady.out reads completely: every row and channel, the time column at
+        the 0.01 s output step to the last sample (its read time is a benchmark:
+        benchmarks/test_bench_results_io.py)."""
         path = SHARED / "rated_steady" / "rated_steady.out"
-        t0 = _time.process_time()
         r = read_out(path)
-        elapsed = _time.process_time() - t0
         assert r.matrix().shape == (10001, 147)
-        assert elapsed < 3.0, f"reading {path.name} took {elapsed:.2f} s of CPU"
+        assert r.time[-1] == pytest.approx(100.0) and np.allclose(np.diff(r.time), 0.01)
+        assert np.isfinite(r.matrix()).all()
 
 
 # ---------------------------------------------------------------------- .outb

@@ -64,7 +64,7 @@ def test_sympy_counts_are_deterministic_under_the_measurement_seed():
 def test_budget_is_enforced_and_the_stage_reported():
     r = run_one(DERIVATION, "lagrange", "tower1", budget_s=6.0)
     assert r["status"] == "timeout"
-    assert r["stage"] in ("kinematics", "derive")
+    assert r["stage"] in ("startup", "kinematics", "derive")  # startup: killed while importing (loaded machine)
     assert r["wall_s"] < 12.0
     assert "derive_s" not in r
 

@@ -42,8 +42,9 @@ def run_one(derivation: Derivation, method: str, dofs: str, budget_s: float = 18
     """Measure ``method`` on the DOF set ``dofs`` (name or comma list) in a subprocess.
 
     Returns the worker's record with ``status`` ``ok``, ``timeout`` (``budget_s`` exceeded; the record
-    says which ``stage`` was running) or ``error`` (``error`` holds the end of stderr), plus ``wall_s`` and
-    ``child_cpu_s`` (CPU time of the whole process, also of a killed one; s)."""
+    says which ``stage`` was running: ``startup`` when the worker was killed before it wrote its first record,
+    i.e. still starting the interpreter and importing) or ``error`` (``error`` holds the end of stderr), plus
+    ``wall_s`` and ``child_cpu_s`` (CPU time of the whole process, also of a killed one; s)."""
     if method not in derivation.methods:
         raise KanewtError(f"unknown derivation method {method!r}; known: {', '.join(derivation.methods)}")
     label, dof_list = derivation.resolve_dofs(dofs)
@@ -83,6 +84,8 @@ def run_one(derivation: Derivation, method: str, dofs: str, budget_s: float = 18
     record.update(wall_s=wall, child_cpu_s=child_cpu, budget_s=float(budget_s))
     if status != "ok" or record.get("status") != "ok":
         record["status"] = status if status != "ok" else "error"
+        if status == "timeout":
+            record.setdefault("stage", "startup")
         if err:
             record["error"] = err
     return record
