@@ -21,6 +21,11 @@ Scheme (loose coupling, the state at the start of step n drives the loads held o
    gearbox is carried by the gear constraint and the drivetrain spring, as GBoxTrq in ElastoDyn).
 
 OpenFAST extrapolates its inputs linearly over the step; here they are held (zero-order), a lag of dt/2.
+
+Steps 2 to 4 run on the shared compiled kernels by default (:mod:`backends.exudyn.compiled_loads`, the numbers
+equal to rounding); ``compiled=False`` keeps the numpy path above (:meth:`StepLoads.rotor_state`,
+:meth:`harness.physics.aero.rotor.RotorAero.evaluate`, :class:`harness.physics.mapping.LineToPointMap`), which
+also names the node and the reason when the compiled evaluation fails.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ import numpy as np
 
 from backends.exudyn import frames
 from backends.exudyn.servo import records_at
-from harness.errors import CaseError
+from harness.errors import CaseError, SimulationError
 from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
 from harness.physics.controller.simple_vs import (
     GENERATOR_UNITS,
@@ -74,13 +79,18 @@ class StepLoads:
     load_map: Any = None
     load_dr: np.ndarray | None = None
     offsets: np.ndarray | None = None
+    compiled: bool = True
     _motion: Any = None
+    _kernel: Any = None
+    _aero_rows: dict[float, np.ndarray] = field(default_factory=dict)
 
     @classmethod
-    def create(cls, model: Any, spec: TurbineSpec, case: Case) -> StepLoads:
+    def create(cls, model: Any, spec: TurbineSpec, case: Case, compiled: bool = True) -> StepLoads:
+        """The loads of ``case`` on ``model``; ``compiled`` the aerodynamics on the compiled kernels (module
+        docstring)."""
         import exudyn.itemInterface as eii
 
-        out = cls(model=model, dt_out=case.sim.dt_out)
+        out = cls(model=model, dt_out=case.sim.dt_out, compiled=compiled)
         if case.aero_enabled:
             from harness.physics.aero.from_spec import aero_centre_offsets
             from harness.physics.mapping import LineToPointMap
@@ -129,20 +139,17 @@ class StepLoads:
         import exudyn as exu
 
         rec: dict[str, float] = {}
+        on_grid = self._on_output_grid(t)
         if self.aero is not None:
             blades = self.model.blades
             kin = blades.kinematics()
-            state = self.rotor_state(kin)
-            res = self.aero.evaluate(state, self.wind, self.warm, t=t)
-            self.warm = res.warm
             nodes = blades.structural_nodes(kin)
-            f_len, m_len = self.load_map(state.positions, res.force, res.moment, nodes)
+            if self.compiled:
+                f_len, m_len = self._compiled_aero(kin, nodes, t, on_grid)
+            else:
+                f_len, m_len = self._numpy_aero(kin, nodes, t, rec if on_grid else None)
             dr = self.load_dr[:, None]
             blades.apply_point_loads(kin, f_len * dr, m_len * dr)
-            if self._on_output_grid(t):
-                rec.update({k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS})
-                rec.update(res.node_channels((0,)))
-                rec.update(inflow_channels(self.wind, t))
         if self.torque_fn is not None:
             mbs, p = self.model.mbs, self.model.params
             rate = float(np.ravel(mbs.GetNodeOutput(self.model.node_geaz,
@@ -152,9 +159,44 @@ class StepLoads:
             torque = float(self.torque_fn(t, gen_speed * 30.0 / np.pi))
             if self.gen_load is not None:
                 mbs.SetLoadParameter(self.gen_load, "load", -torque)
-            rec.update(generator_outputs(torque, gen_speed, self.controller))
-        if self._on_output_grid(t):
+            if on_grid:
+                rec.update(generator_outputs(torque, gen_speed, self.controller))
+        if on_grid:
             self.records[round(t, 9)] = rec
+
+    def _numpy_aero(self, kin: Any, nodes: np.ndarray, t: float, rec: dict[str, float] | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """Steps 2-4 in numpy: the loads per unit length at the structural ``nodes``; the output channels into
+        ``rec`` (None: not an output time)."""
+        state = self.rotor_state(kin)
+        res = self.aero.evaluate(state, self.wind, self.warm, t=t)
+        self.warm = res.warm
+        if rec is not None:
+            rec.update({k: float(v) for k, v in res.rotor.items() if k in ROTOR_UNITS})
+            rec.update(res.node_channels((0,)))
+            rec.update(inflow_channels(self.wind, t))
+        return self.load_map(state.positions, res.force, res.moment, nodes)
+
+    def _compiled_aero(self, kin: Any, nodes: np.ndarray, t: float, on_grid: bool
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Steps 2-4 on the compiled kernels (:class:`backends.exudyn.compiled_loads.CompiledRotorLoads`); a
+        failing evaluation is repeated by the numpy path, whose error names the node."""
+        from backends.exudyn.compiled_loads import CompiledRotorLoads
+        from harness.physics.aero.rotor_kernel import OK
+        from harness.physics.mapping import Line2MotionMap
+
+        if self._kernel is None:
+            self._motion = self._motion or Line2MotionMap(kin.span, self.span_ad, self.offsets)
+            self._kernel = CompiledRotorLoads(self.aero, self.wind, self.load_map, self._motion, nodes.shape[1])
+        ker = self._kernel
+        status = ker.evaluate(kin, nodes, t)
+        if status != OK:
+            self._numpy_aero(kin, nodes, t, None)
+            raise SimulationError(f"exudyn: the compiled aerodynamics failed at t = {t:.4f} s (status {status}) "
+                                  "where the numpy path did not")
+        if on_grid:
+            self._aero_rows[round(t, 9)] = ker.raw_row()
+        return ker.f_struct, ker.m_struct
 
     def _on_output_grid(self, t: float) -> bool:
         k = round(t / self.dt_out)
@@ -164,10 +206,15 @@ class StepLoads:
         """The recorded values at the output ``times`` (every time must have been a step start)."""
         if not self.records:
             return {}, {}
-        keys = list(next(iter(self.records.values())).keys())
         n_out = 0 if self.aero is None else len(self.aero.out_nodes)
         units = {**aero_output_units(n_out), **GENERATOR_UNITS, **INFLOW_UNITS}
         ch: dict[str, np.ndarray] = {}
+        if self._aero_rows:
+            from backends.exudyn.compiled_loads import aero_channels
+
+            raw = np.array(records_at(self._aero_rows, times, "aerodynamics"))
+            ch.update({k: v for k, v in aero_channels(self.aero, self.wind, raw, times).items() if k in units})
+        keys = list(next(iter(self.records.values())).keys())
         rows = records_at(self.records, times, "load")
         for name in keys:
             if name in units:

@@ -6,7 +6,10 @@ Options (``kanewt simulate --backend exudyn --option KEY=VALUE``):
   explicit geometric stiffness (:mod:`backends.exudyn.modal_blades`);
 * ``blades=beam``: blades as geometrically exact beams (:mod:`backends.exudyn.beam_blades`), stiffening
   automatic; ``beam_elements=N`` (default 24) elements per blade;
-* ``spectral_radius=R`` (generalized-alpha rho_inf, default 0.9).
+* ``spectral_radius=R`` (generalized-alpha rho_inf, default 0.9);
+* ``aero_kernel=compiled`` (default): the per-step aerodynamics on the shared compiled kernels
+  (:mod:`backends.exudyn.compiled_loads`); ``aero_kernel=numpy``: the numpy path (the same equations, equal to
+  rounding, :mod:`backends.exudyn.coupling`).
 
 Cases with a Bladed DLL (``VSContrl = 5`` / ``PCMode = 5``, e.g. ROSCO) run ServoDyn in OpenFAST's loose
 coupling with the blade pitch prescribed per blade (:mod:`backends.exudyn.servo`; modal blades only); the
@@ -37,7 +40,8 @@ DEFAULT_BEAM_ELEMENTS = 24
 #: The backend's options (module docstring).
 OPTIONS = {"blades": Option("modal", choices=("modal", "beam")),
            "beam_elements": Option(DEFAULT_BEAM_ELEMENTS, low=2, high=200),
-           "spectral_radius": Option(0.9, low=0.0, high=1.0)}
+           "spectral_radius": Option(0.9, low=0.0, high=1.0),
+           "aero_kernel": Option("compiled", choices=("compiled", "numpy"))}
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,7 @@ class ExudynOptions:
     blades: str = "modal"
     beam_elements: int = DEFAULT_BEAM_ELEMENTS
     spectral_radius: float = 0.9
+    aero_kernel: str = "compiled"
 
 
 def parse_options(extra: dict[str, Any]) -> ExudynOptions:
@@ -84,7 +89,7 @@ def simulate(spec: TurbineSpec, case: Case, options: SimOptions) -> Result:
         raise CaseError(f"exudyn: case {case.name!r} drives the blade pitch by a controller DLL, which only "
                         "blades=modal supports (the beam blades keep the initial pitch); use --option blades=modal")
     model = build(spec, case, opts)
-    loads = StepLoads.create(model, spec, case)
+    loads = StepLoads.create(model, spec, case, compiled=opts.aero_kernel == "compiled")
     if not case.control.uses_dll:
         return _run(model, loads, case, opts, options, None)
     from backends.exudyn.servo import ExudynServo
