@@ -22,8 +22,9 @@ Scheme (loose coupling, the state at the start of step n drives the loads held o
 
 OpenFAST extrapolates its inputs linearly over the step; here they are held (zero-order), a lag of dt/2.
 
-Steps 2 to 4 run on the shared compiled kernels by default (:mod:`backends.exudyn.compiled_loads`, the numbers
-equal to rounding); ``compiled=False`` keeps the numpy path above (:meth:`StepLoads.rotor_state`,
+Steps 2 to 4 run on the shared compiled kernels by default (:mod:`backends.exudyn.compiled_loads`), with the
+modal blades' step 1 and load projection compiled too (:mod:`backends.exudyn.blade_kernels`); the numbers equal
+the numpy path's to rounding. ``compiled=False`` keeps the numpy path above (:meth:`StepLoads.rotor_state`,
 :meth:`harness.physics.aero.rotor.RotorAero.evaluate`, :class:`harness.physics.mapping.LineToPointMap`), which
 also names the node and the reason when the compiled evaluation fails.
 """
@@ -82,6 +83,7 @@ class StepLoads:
     compiled: bool = True
     _motion: Any = None
     _kernel: Any = None
+    _tables: Any = None
     _aero_rows: dict[float, np.ndarray] = field(default_factory=dict)
 
     @classmethod
@@ -141,15 +143,7 @@ class StepLoads:
         rec: dict[str, float] = {}
         on_grid = self._on_output_grid(t)
         if self.aero is not None:
-            blades = self.model.blades
-            kin = blades.kinematics()
-            nodes = blades.structural_nodes(kin)
-            if self.compiled:
-                f_len, m_len = self._compiled_aero(kin, nodes, t, on_grid)
-            else:
-                f_len, m_len = self._numpy_aero(kin, nodes, t, rec if on_grid else None)
-            dr = self.load_dr[:, None]
-            blades.apply_point_loads(kin, f_len * dr, m_len * dr)
+            self._aero_step(t, rec if on_grid else None)
         if self.torque_fn is not None:
             mbs, p = self.model.mbs, self.model.params
             rate = float(np.ravel(mbs.GetNodeOutput(self.model.node_geaz,
@@ -163,6 +157,28 @@ class StepLoads:
                 rec.update(generator_outputs(torque, gen_speed, self.controller))
         if on_grid:
             self.records[round(t, 9)] = rec
+
+    def _aero_step(self, t: float, rec: dict[str, float] | None) -> None:
+        """Steps 1-4 of the module docstring for the step starting at ``t``; the output channels into ``rec``
+        (None: not an output time). The compiled path runs the modal blades' motion and load projection
+        compiled too (:mod:`backends.exudyn.blade_kernels`)."""
+        from backends.exudyn import blade_kernels
+
+        blades = self.model.blades
+        modal = self.compiled and blades.kind == "modal"
+        kin = blade_kernels.modal_kinematics(blades) if modal else blades.kinematics()
+        nodes = blades.structural_nodes(kin)
+        if not self.compiled:
+            f_len, m_len = self._numpy_aero(kin, nodes, t, rec)
+        else:
+            f_len, m_len = self._compiled_aero(kin, nodes, t, rec is not None)
+        if modal:
+            if self._tables is None:
+                self._tables = blade_kernels.ModalLoadTables(blades)
+            blade_kernels.apply_modal_loads(blades, self._tables, kin, f_len, m_len, self.load_dr)
+        else:
+            dr = self.load_dr[:, None]
+            blades.apply_point_loads(kin, f_len * dr, m_len * dr)
 
     def _numpy_aero(self, kin: Any, nodes: np.ndarray, t: float, rec: dict[str, float] | None
                     ) -> tuple[np.ndarray, np.ndarray]:

@@ -63,6 +63,35 @@ def test_node_motion_equals_numpy_rotor_state() -> None:
         assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
 
 
+def test_modal_blade_kernels_equal_numpy() -> None:
+    """The compiled line-mesh motion and load projection of the modal blades equal ModalBlades.kinematics and
+    apply_point_loads (the resultants and modal forces Exudyn receives) to 1e-12 relative, deflected."""
+    from backends.exudyn import blade_kernels
+
+    model, _ = _assembled()
+    _deflect(model)
+    blades, mbs = model.blades, model.mbs
+    kin_n, kin_c = blades.kinematics(), blade_kernels.modal_kinematics(blades)
+    for name in ("positions", "velocities", "rotvec", "omega", "coned", "pitched", "q", "apex", "shaft_axis"):
+        want, got = getattr(kin_n, name), getattr(kin_c, name)
+        assert np.abs(got - want).max() <= 1e-12 * max(np.abs(want).max(), 1.0), name
+    rng = np.random.default_rng(7)
+    n_s = blades.model.params.blade.r_nodes.size
+    f, m = rng.normal(size=(3, n_s, 3)) * 1e3, rng.normal(size=(3, n_s, 3)) * 1e2
+    dr = np.full(n_s, blades.model.params.blade.dr)
+
+    def applied() -> list[np.ndarray]:
+        return [np.array(mbs.GetLoadParameter(h, "loadVector")) for h in blades._force + blades._torque] + \
+            [np.array(mbs.GetObjectParameter(o, "forceVector")) for o in blades.extra_ode2]
+
+    blades.apply_point_loads(kin_n, f * dr[:, None], m * dr[:, None])
+    want = applied()
+    blade_kernels.apply_modal_loads(blades, blade_kernels.ModalLoadTables(blades), kin_c, f, m, dr)
+    for w, g in zip(want, applied(), strict=True):
+        assert np.abs(w).max() > 1.0
+        assert np.abs(g - w).max() <= 1e-12 * np.abs(w).max()
+
+
 def test_compiled_loads_equal_numpy_loads() -> None:
     """The mapped loads per unit length at the structural nodes agree to 1e-11 relative, the warm start too."""
     model, loads = _assembled()
