@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 
 from harness.run.registry import available_backends
@@ -55,3 +56,62 @@ def test_bench_exudyn_full(benchmark, case_name: str, label: str, backend: str, 
     benchmark.extra_info.update({"backend": label, "case": case_name, "simulated_s": tmax,
                                  "ratio_group": f"exudyn:{case_name}", "baseline": label == "kane_native"})
     assert result.time[-1] == pytest.approx(tmax, abs=case.sim.dt_out)
+
+
+#: Simulated time (s) of the short coupled runs below (100 steps of 5 ms).
+STEP_RUN_S = 0.5
+
+
+def _assembled_rated(aero_kernel: str):  # noqa: ANN202 - (model, loads)
+    """rated_steady's Exudyn model, assembled at its initial state, and its per-step loads."""
+    from backends.exudyn.coupling import StepLoads
+    from backends.exudyn.outputs import StructureSensors
+    from backends.exudyn.simulate import build, parse_options
+
+    spec, case = default_spec(), get_case("rated_steady")
+    model = build(spec, case, parse_options({"aero_kernel": aero_kernel}))
+    loads = StepLoads.create(model, spec, case, compiled=aero_kernel == "compiled")
+    StructureSensors.add(model)
+    model.blades.add_sensors()
+    model.mbs.Assemble()
+    return model, loads
+
+
+@pytest.mark.benchmark(group="exudyn_step")
+@pytest.mark.parametrize("aero_kernel", ["compiled", "numpy"])
+def test_bench_exudyn_step_loads(benchmark, aero_kernel: str) -> None:
+    """The Python work of one coupled step of rated_steady (Exudyn's pre-step function: the tower's and the
+    blades' gravity moments, the blades' geometric stiffness, the blade-mesh motion, InflowWind at the nodes, the
+    BEM of all nodes, the load mapping and projection, the generator torque), at an output time, with the
+    compiled kernels (default) and with the numpy path (``aero_kernel=numpy``, the baseline)."""
+    from backends.exudyn.turbine import update_gravity_torque
+
+    model, loads = _assembled_rated(aero_kernel)
+
+    def step() -> None:
+        update_gravity_torque(model.mbs, model.tower, model.gravity)
+        model.blades.update_stiffening()
+        loads.step(0.0)
+
+    step()   # numba compiles or loads its cache
+    benchmark(step)
+    benchmark.extra_info.update({"ratio_group": "exudyn_step", "baseline": aero_kernel == "numpy"})
+    assert set(loads.records[0.0]) >= {"GenTq", "GenPwr"}
+    assert np.isfinite(loads._kernel.f_struct).all() if aero_kernel == "compiled" else loads.warm is not None
+
+
+@pytest.mark.benchmark(group="exudyn_step_run")
+@pytest.mark.parametrize("aero_kernel", ["compiled", "numpy"])
+def test_bench_exudyn_coupled_steps(benchmark, aero_kernel: str) -> None:
+    """100 coupled steps of rated_steady (0.5 s: model build, Exudyn's implicit generalized-alpha steps with the
+    pre-step loads, outputs) with each aerodynamics path; the median per step is the median / 100."""
+    spec, base = default_spec(), get_case("rated_steady")
+    options = {"aero_kernel": aero_kernel}
+    run_backend("exudyn", spec, base.with_sim(tmax=10 * base.sim.dt), extra=options)   # untimed probe
+    case = base.with_sim(tmax=STEP_RUN_S)
+    result = benchmark.pedantic(run_backend, args=("exudyn", spec, case), kwargs={"extra": options},
+                                rounds=_rounds(), iterations=1)
+    benchmark.extra_info.update({"ratio_group": "exudyn_step_run", "baseline": aero_kernel == "numpy",
+                                 "steps": case.n_steps})
+    assert result.time[-1] == pytest.approx(STEP_RUN_S, abs=case.sim.dt_out)
+    assert np.isfinite(result.channels["RtAeroPwr"]).all()
