@@ -205,7 +205,7 @@ class StepLoads:
             self._motion = self._motion or Line2MotionMap(kin.span, self.span_ad, self.offsets)
             self._kernel = CompiledRotorLoads(self.aero, self.wind, self.load_map, self._motion, nodes.shape[1])
         ker = self._kernel
-        status = ker.evaluate(kin, nodes, t)
+        status = ker.evaluate_mesh(kin, nodes, t)
         if status != OK:
             self._numpy_aero(kin, nodes, t, None)
             raise SimulationError(f"exudyn: the compiled aerodynamics failed at t = {t:.4f} s (status {status}) "

@@ -24,6 +24,12 @@ Generalized aerodynamic forces: the AeroDyn line loads are mapped onto the BldNo
 projected with the model's partial velocities ``v_r`` of the structural nodes and the partial angular
 velocities ``w_r`` of the rotor frame (the blade elements do not rotate elastically):
 ``Q_r = sum_k sum_n (F_kn . v_r(k, n) + M_kn . w_r) dR``. In the literature model ``w_r = 0``.
+
+By default the wind at the nodes, the BEM and the load mapping run on the shared compiled kernels
+(:class:`harness.physics.aero.rotor_compiled.CompiledRotor`, equal to the numpy path
+:meth:`harness.physics.aero.rotor.RotorAero.evaluate` + :class:`harness.physics.mapping.LineToPointMap` to
+rounding); ``compiled=False`` keeps the numpy path, which also names the node and the reason when the compiled
+evaluation fails.
 """
 
 from __future__ import annotations
@@ -31,10 +37,13 @@ from __future__ import annotations
 import numpy as np
 
 from backends.reduced.model import ReducedModel
+from harness.errors import SimulationError
 from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
 from harness.physics.aero.channels import aero_output_units as output_units
 from harness.physics.aero.from_spec import aero_centre_offsets, rotor_aero_from_spec, wind_from_case
 from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, WarmStart
+from harness.physics.aero.rotor_compiled import CompiledRotor
+from harness.physics.aero.rotor_kernel import OK
 from harness.physics.inflow import INFLOW_UNITS, WindField, inflow_channels
 from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
 from harness.spec.cases import Case
@@ -46,7 +55,8 @@ class ReducedAero:
     outputs)."""
 
     def __init__(
-        self, model: ReducedModel, spec: TurbineSpec, case: Case, aero: RotorAero | None = None
+        self, model: ReducedModel, spec: TurbineSpec, case: Case, aero: RotorAero | None = None,
+        compiled: bool = True,
     ) -> None:
         self.model = model
         self.aero = aero or rotor_aero_from_spec(spec, case)
@@ -63,6 +73,7 @@ class ReducedAero:
         self.load_map = LineToPointMap(self.span_ad, bp.r_nodes, np.full(bp.r_nodes.size, bp.dr), self.offsets)
         self.warm: WarmStart | None = None
         self.last: RotorResult | None = None
+        self.kernel = CompiledRotor(self.aero, self.wind, self.load_map, bp.r_nodes.size) if compiled else None
 
     def rotor_state(self, q: np.ndarray, u: np.ndarray, t: float) -> RotorState:
         m = self.model
@@ -105,10 +116,19 @@ class ReducedAero:
         call."""
         m = self.model
         state = self.rotor_state(q, u, t)
+        p_st, _, _ = m.blade_points(q, u, t, self.span_st, self.flap_st)
+        ker = self.kernel
+        if ker is not None:
+            status = ker.evaluate(state.pitch, state.hub_position, state.shaft_axis, state.rotor_speed, p_st, t,
+                                  state=state)
+            if status != OK:     # the numpy path names the node and the reason
+                self.aero.evaluate(state, self.wind, self.warm, t=t)
+                raise SimulationError(f"reduced: the compiled aerodynamics failed at t = {t:.4f} s (status "
+                                      f"{status}) where the numpy path did not")
+            return self.generalized_forces(q, u, t, ker.f_struct, ker.m_struct)
         res = self.aero.evaluate(state, self.wind, self.warm, t=t)
         self.warm = res.warm
         self.last = res
-        p_st, _, _ = m.blade_points(q, u, t, self.span_st, self.flap_st)
         f_st, m_st = self.load_map(state.positions, res.force, res.moment, p_st)
         return self.generalized_forces(q, u, t, f_st, m_st)
 
@@ -124,10 +144,13 @@ class ReducedAero:
     def outputs(self, t: float) -> dict[str, float]:
         """Rotor and blade-1 node channels of the last evaluation (AeroDyn names and units) and InflowWind's
         ``Wind1VelX/Y/Z`` (m/s) at its output point at ``t`` (s)."""
+        units = output_units(len(self.aero.out_nodes))
+        if self.kernel is not None:
+            ch = self.kernel.output_channels(t)
+            return {k: ch[k] for k in _channel_order(ch, units)}
         res = self.last
         assert res is not None
         out = {k: float(v) for k, v in res.rotor.items() if k in AERO_UNITS}
-        units = output_units(len(self.aero.out_nodes))
         out.update({k: v for k, v in res.node_channels((0,)).items() if k in units})
         out.update(inflow_channels(self.wind, t))
         return out
@@ -136,3 +159,10 @@ class ReducedAero:
     def units(self) -> dict[str, str]:
         """Units of :meth:`outputs`' channels."""
         return {**output_units(len(self.aero.out_nodes)), **INFLOW_UNITS}
+
+
+def _channel_order(ch: dict[str, float], units: dict[str, str]) -> list[str]:
+    """The numpy path's channels and order: the rotor channels, blade-1's node channels with units, InflowWind's."""
+    rotor = [k for k in ch if k in AERO_UNITS]
+    nodes = [k for k in ch if k in units and k not in AERO_UNITS]
+    return rotor + nodes + [k for k in ("Wind1VelX", "Wind1VelY", "Wind1VelZ") if k in ch]

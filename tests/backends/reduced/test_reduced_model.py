@@ -316,3 +316,26 @@ def test_linear_model_is_the_linearized_equations() -> None:
         a[:n, k] = x[n:] / h
         a[n:, k] = (up - dn) / (2 * h)
     np.testing.assert_allclose(lin.a, a, rtol=1e-6, atol=1e-9 * np.abs(a).max())
+
+
+def test_compiled_aero_equals_numpy_path(params) -> None:
+    """The shared compiled kernels (CompiledRotor: wind, BEM, load mapping) give the numpy path's generalized
+    forces to 1e-10 relative and its output channels (same names, same order) to 1e-10 relative, over three
+    successive warm-started evaluations of a deflected, moving state."""
+    spec, case = default_spec(), get_case("rated_steady")
+    model = ReducedModel.from_case(params, case)
+    fast, slow = ReducedAero(model, spec, case), ReducedAero(model, spec, case, compiled=False)
+    assert fast.kernel is not None and slow.kernel is None
+    rng = np.random.default_rng(5)
+    q, u = np.zeros(NDOF), np.zeros(NDOF)
+    for n in range(3):
+        t = 0.005 * n
+        q = q + rng.normal(size=NDOF) * 0.05
+        u = u + rng.normal(size=NDOF) * 0.1
+        qa_f, qa_s = fast(t, q, u), slow(t, q, u)
+        assert np.abs(qa_s).max() > 1e3
+        assert np.abs(qa_f - qa_s).max() <= 1e-10 * np.abs(qa_s).max()
+        out_f, out_s = fast.outputs(t), slow.outputs(t)
+        assert list(out_f) == list(out_s)
+        for name, want in out_s.items():
+            assert out_f[name] == pytest.approx(want, rel=1e-10, abs=1e-12), name
