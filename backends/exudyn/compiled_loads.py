@@ -26,12 +26,12 @@ class CompiledRotorLoads(CompiledRotor):
         c = np.ascontiguousarray
         self.interp, self.arms = c(motion.matrix, dtype=float), c(motion.arm_matrices, dtype=float)
 
-    def evaluate_mesh(self, kin: Any, p_struct: np.ndarray, t: float) -> int:
+    def evaluate_mesh(self, kin: Any, p_struct: np.ndarray, t: float, pitch: np.ndarray) -> int:
         """The loads per unit length at the structural nodes (current positions ``p_struct`` (B, M, 3)) into
         ``f_struct``, ``m_struct`` for the line-mesh motion ``kin`` (a
-        :class:`backends.exudyn.modal_blades.BladeKinematics`) at ``t``; returns the kernel's status
-        (:data:`harness.physics.aero.rotor_kernel.OK` on success)."""
+        :class:`backends.exudyn.modal_blades.BladeKinematics`) and the blades' ``pitch`` (B,) rad at ``t``;
+        returns the kernel's status (:data:`harness.physics.aero.rotor_kernel.OK` on success)."""
         c = np.ascontiguousarray
         node_motion(c(kin.positions), c(kin.velocities), c(kin.omega), c(kin.rotvec), c(kin.pitched),
                     c(kin.coned), self.interp, self.arms, self.pos, self.vel, self.frames, self.root)
-        return self.evaluate(kin.pitch, kin.apex, kin.shaft_axis, kin.rotor_speed, p_struct, t)
+        return self.evaluate(pitch, kin.apex, kin.shaft_axis, kin.rotor_speed, p_struct, t)

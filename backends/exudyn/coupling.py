@@ -205,7 +205,8 @@ class StepLoads:
             self._motion = self._motion or Line2MotionMap(kin.span, self.span_ad, self.offsets)
             self._kernel = CompiledRotorLoads(self.aero, self.wind, self.load_map, self._motion, nodes.shape[1])
         ker = self._kernel
-        status = ker.evaluate_mesh(kin, nodes, t)
+        pitch = np.full(len(nodes), self.model.init.pitch) if kin.pitch is None else kin.pitch
+        status = ker.evaluate_mesh(kin, nodes, t, pitch)
         if status != OK:
             self._numpy_aero(kin, nodes, t, None)
             raise SimulationError(f"exudyn: the compiled aerodynamics failed at t = {t:.4f} s (status {status}) "

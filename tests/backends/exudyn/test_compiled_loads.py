@@ -121,3 +121,16 @@ def test_coupled_run_compiled_equals_numpy() -> None:
     for name, want in res_n.channels.items():
         scale = max(np.abs(want).max(), 1e-9)
         assert np.abs(res_c.channels[name] - want).max() <= 1e-6 * scale, name
+
+
+def test_beam_blades_compiled_equals_numpy() -> None:
+    """The beam blades (no pitch in their kinematics: the case's BlPitch) on the compiled aerodynamics: 10 steps
+    of rated_steady equal the numpy path within 1e-6 of each channel's largest magnitude."""
+    backend = get_backend("exudyn")
+    case = get_case("rated_steady").with_sim(tmax=0.05)
+    spec = default_spec()
+    res_c = backend.simulate(spec, case, SimOptions(extra={"blades": "beam"}))
+    res_n = backend.simulate(spec, case, SimOptions(extra={"blades": "beam", "aero_kernel": "numpy"}))
+    assert res_c["RtAeroPwr"][-1] > 1e6
+    for name, want in res_n.channels.items():
+        assert np.abs(res_c.channels[name] - want).max() <= 1e-6 * max(np.abs(want).max(), 1e-9), name
