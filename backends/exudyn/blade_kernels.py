@@ -136,6 +136,7 @@ def modal_kinematics(blades: Any) -> BladeKinematics:
     import exudyn as exu
 
     r0, v0, w, a, q, qd = _node_states(blades)
+    w = np.ascontiguousarray(blades.aero_frame_rate(w, a))
     mesh = blades._mesh
     nb, nm = r0.shape[0], mesh["span"].size
     pos, vel, rot, omega = (np.empty((nb, nm, 3)) for _ in range(4))

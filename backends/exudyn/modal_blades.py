@@ -260,10 +260,7 @@ class ModalBlades:
         # local (j-frame) displacements and rates at the mesh points, (B, M) each
         x1, x2, x3 = q @ phi, q @ psi, span - 0.5 * np.einsum("kbm,kb->km", sq, q)
         v1, v2, v3 = qd @ phi, qd @ psi, -np.einsum("kbm,kb->km", sq, qd)
-        if self.pitch_driven:   # ElastoDyn's PitchDOF = False: no pitch rate in the blade's motion
-            w_hub = np.ravel(mbs.GetObjectOutputBody(self.model.hub, ov.AngularVelocity,
-                                                     localPosition=[0.0, 0.0, 0.0], configuration=cur))
-            w = w - np.einsum("ka,ka->k", w - w_hub, a[:, :, 2])[:, None] * a[:, :, 2]
+        w = self.aero_frame_rate(w, a)
         j1, j2, j3 = a[:, None, :, 0], a[:, None, :, 1], a[:, None, :, 2]
         rel = x1[..., None] * j1 + x2[..., None] * j2 + x3[..., None] * j3
         pos = r0[:, None] + rel
@@ -278,6 +275,20 @@ class ModalBlades:
         return BladeKinematics(span=span, positions=pos, velocities=vel, rotvec=rot, pitched=pitched,
                                coned=coned, apex=apex, shaft_axis=xs, rotor_speed=speed, q=q, omega=omega,
                                pitch=pitch)
+
+    def aero_frame_rate(self, w: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """The blade frames' angular velocities (B, 3) (rad/s, inertial) as the aerodynamic kinematics see them:
+        ``w`` itself, or, once a ServoDyn drives the pitch (:attr:`pitch_driven`), ``w`` without its pitch rate
+        about each span axis ``j3 = a[:, :, 2]`` relative to the hub, ``w - ((w - w_hub) . j3) j3``, as ElastoDyn
+        with ``PitchDOF = False`` (the pitch enters its kinematics as an angle only)."""
+        if not self.pitch_driven:
+            return w
+        import exudyn as exu
+
+        w_hub = np.ravel(self.model.mbs.GetObjectOutputBody(
+            self.model.hub, exu.OutputVariableType.AngularVelocity, localPosition=[0.0, 0.0, 0.0],
+            configuration=exu.ConfigurationType.Current))
+        return w - np.einsum("ka,ka->k", w - w_hub, a[:, :, 2])[:, None] * a[:, :, 2]
 
     def load_spans(self) -> tuple[np.ndarray, np.ndarray]:
         """Undeflected spans (BldNodes,) of the load-carrying nodes (ElastoDyn's element centres) and their
