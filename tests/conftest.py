@@ -11,6 +11,7 @@ import functools
 import os
 import pickle
 import shutil
+import subprocess
 from collections.abc import Callable
 from pathlib import Path
 
@@ -149,3 +150,36 @@ def simulated(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str, f
     """
     share = xdist_shared_dir(tmp_path_factory, "kanewt-simulated")
     return functools.partial(_simulation, share=share)
+
+
+ECHO_SOURCE = Path(__file__).resolve().parent / "physics" / "echo_controller.c"
+
+
+@pytest.fixture(scope="session")
+def echo_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The echo controller DLL (``tests/physics/echo_controller.c``) built once per test process with gcc
+    (the tests that call it skip without gcc)."""
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        pytest.skip("gcc not available to build the test controller")
+    out = tmp_path_factory.mktemp("echo") / "libecho.so"
+    subprocess.run([gcc, "-shared", "-fPIC", "-O1", "-o", str(out), str(ECHO_SOURCE)], check=True)
+    return out
+
+
+def _one_line_error(capsys: pytest.CaptureFixture[str]) -> str:
+    """The single stderr line of a failed command (stdout must be empty, no traceback)."""
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("kanewt: error: ")
+    return lines[0]
+
+
+@pytest.fixture()
+def one_line_error() -> Callable[[pytest.CaptureFixture[str]], str]:
+    """:func:`_one_line_error`: ``one_line_error(capsys)`` gives the one ``kanewt: error:`` line a failed CLI
+    command printed."""
+    return _one_line_error

@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 import types
+from collections.abc import Callable
 from pathlib import Path
 
 import click
@@ -26,15 +27,6 @@ from harness.spec.model import TurbineSpec
 BUILTINS = ("free_decay_parked", "free_decay_spinning", "rated_steady", "rigid_rated_aero")
 
 
-def one_line_error(capsys: pytest.CaptureFixture[str]) -> str:
-    """The single stderr line of a failed command (stdout must be empty)."""
-    out, err = capsys.readouterr()
-    assert out == ""
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("kanewt: error: ")
-    return lines[0]
 
 
 # ----------------------------------------------------------------------------------------------- help
@@ -75,7 +67,8 @@ def test_cases_show_prints_every_key(capsys: pytest.CaptureFixture[str]) -> None
     assert json.loads(capsys.readouterr().out) == get_case("free_decay_spinning").to_dict()
 
 
-def test_cases_show_unknown(capsys: pytest.CaptureFixture[str]) -> None:
+def test_cases_show_unknown(capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     assert main(["cases", "show", "rated"]) == 2
     assert "unknown case 'rated'" in one_line_error(capsys)
 
@@ -107,7 +100,8 @@ def test_backend(monkeypatch: pytest.MonkeyPatch) -> str:
 
 
 def test_unknown_backend_lists_the_available_ones(test_backend: str, tmp_path: Path,
-                                                  capsys: pytest.CaptureFixture[str]) -> None:
+                                                  capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     out = tmp_path / "x.out"
     assert main(["simulate", "--backend", "kane_nativ", "--case", "rated_steady", "--out", str(out)]) == 2
     msg = one_line_error(capsys)
@@ -141,7 +135,8 @@ def test_simulate_writes_the_result(test_backend: str, tmp_path: Path,
 
 
 def test_simulation_error_is_a_one_line_exit_2(test_backend: str, tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:
+                                               capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     rc = main(["simulate", "--backend", test_backend, "--case", "rated_steady",
                "--out", str(tmp_path / "x.out")])
     assert rc == 2
@@ -162,7 +157,8 @@ def test_simulation_error_is_a_one_line_exit_2(test_backend: str, tmp_path: Path
     (["nonsense"], "No such command 'nonsense'"),
 ])
 def test_bad_input_exits_2_with_one_line(argv: list[str], words: str,
-                                        capsys: pytest.CaptureFixture[str]) -> None:
+                                        capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     assert main(argv) == 2
     assert words in one_line_error(capsys)
 
@@ -198,7 +194,8 @@ def test_console_script_bad_input() -> None:
 
 def test_compare_runs_a_backend_on_the_spec_given(test_backend: str, tmp_path: Path,
                                                   monkeypatch: pytest.MonkeyPatch,
-                                                  capsys: pytest.CaptureFixture[str]) -> None:
+                                                  capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     """``kanewt compare BACKEND --spec FOLDER`` simulates the turbine of FOLDER (like ``simulate``), not the
     embedded one, and compares it with a reference made for that turbine (here a user reference holding the
     package data under FOLDER's spec hash); the embedded turbine's reference is refused for it."""

@@ -6,6 +6,7 @@ Each case copies the shared NREL 5MW deck to a temporary folder and corrupts one
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -162,29 +163,24 @@ def test_blade_table_shorter_than_nblinpst(deck_dir: Path) -> None:
 
 
 # --------------------------------------------------------------------------------------------- the CLI
-def one_line_error(capsys: pytest.CaptureFixture[str]) -> str:
-    out, err = capsys.readouterr()
-    assert out == ""
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("kanewt: error: ")
-    return lines[0]
 
 
-def test_cli_wrong_variable_name(deck_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_wrong_variable_name(deck_dir: Path, capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     line = corrupt(deck_dir / "ElastoDyn.dat", "63 TipRad", "63 TipRadius")
     assert main(["spec", "show", "--deck", str(deck_dir / FST)]) == 2
     msg = one_line_error(capsys)
     assert f"{deck_dir / 'ElastoDyn.dat'}:{line}: expected variable 'TipRad', found '63 TipRadius'" in msg
 
 
-def test_cli_missing_deck(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_missing_deck(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     assert main(["spec", "show", "--deck", str(tmp_path / "nothing.fst")]) == 2
     assert f"{tmp_path / 'nothing.fst'}: expected an existing OpenFAST .fst file" in one_line_error(capsys)
 
 
-def test_cli_unknown_airfoil_file_in_simulate(deck_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_unknown_airfoil_file_in_simulate(deck_dir: Path, capsys: pytest.CaptureFixture[str],
+        one_line_error: Callable[[pytest.CaptureFixture[str]], str]) -> None:
     """`simulate` reads the deck before it looks for the backend: the deck error comes first."""
     corrupt(deck_dir / "AeroDyn.dat", '"Airfoils/DU30_A17.dat"', '"Airfoils/DU31_A17.dat"')
     rc = main(["simulate", "--backend", "kane_native", "--case", "rated_steady",

@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import shutil
-import subprocess
 from dataclasses import replace
 from pathlib import Path
 
@@ -32,21 +31,12 @@ from harness.physics.controller.replay import replay
 from harness.physics.controller.rosco import check_discon, find_rosco, rosco_settings
 from harness.physics.controller.servodyn import BladedInterface, BladedSettings
 
-HERE = Path(__file__).resolve().parent
 F32 = np.float32
 
 
 # ---------------------------------------------------------------------------------------------------------------
 # the echo controller
 # ---------------------------------------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def echo_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    gcc = shutil.which("gcc")
-    if gcc is None:
-        pytest.skip("gcc not available to build the test controller")
-    out = tmp_path_factory.mktemp("echo") / "libecho.so"
-    subprocess.run([gcc, "-shared", "-fPIC", "-O1", "-o", str(out), str(HERE / "echo_controller.c")], check=True)
-    return out
 
 
 def echo_settings(lib: Path, folder: Path, mode: str = "normal", **kw: object) -> BladedSettings:

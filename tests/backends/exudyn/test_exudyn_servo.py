@@ -170,25 +170,17 @@ def test_beam_blades_refuse_a_dll_case(rosco_case) -> None:
         simulate(default_spec(), rosco_case.with_sim(tmax=0.01), SimOptions(extra={"blades": "beam"}))
 
 
-def test_a_first_pitch_command_other_than_blpitch_is_refused(tmp_path: Path) -> None:
+def test_a_first_pitch_command_other_than_blpitch_is_refused(tmp_path: Path, echo_lib: Path) -> None:
     """The echo DLL (tests/physics/echo_controller.c) demands 0.1, 0.2, 0.3 rad at its first call while the
     blades are built at BlPitch = 0: refused with both values named (ElastoDyn would start from the command),
     no controller file left behind."""
-    import shutil
-    import subprocess
-
     pytest.importorskip("exudyn")
     from backends.exudyn.simulate import simulate
     from harness.run.registry import SimOptions
     from harness.spec import default_spec
     from harness.spec.cases import read_case
 
-    gcc = shutil.which("gcc")
-    if gcc is None:
-        pytest.skip("gcc not available to build the test controller")
-    source = Path(__file__).resolve().parents[2] / "physics" / "echo_controller.c"
-    lib = tmp_path / "libecho.so"
-    subprocess.run([gcc, "-shared", "-fPIC", "-O1", "-o", str(lib), str(source)], check=True)
+    lib = echo_lib
     (tmp_path / "echo.in").write_text("mode normal\n")
     path = tmp_path / "echo_case.toml"
     path.write_text(f'name = "echo_case"\n[aero]\nenabled = false\n[initial]\nRotSpeed = 12.1\n'

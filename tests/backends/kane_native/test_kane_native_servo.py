@@ -10,8 +10,6 @@ generator speed it was given; it writes ``<avcOUTNAME>.echo``.
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +20,6 @@ from backends.kane_native.model import KaneModel
 from backends.kane_native.simulate import simulate
 from harness.cli import main
 from harness.errors import CaseError
-from harness.paths import REPO_ROOT
 from harness.physics.controller.simple_vs import SimpleVSController
 from harness.physics.inflow import write_turbsim
 from harness.physics.structure import turbine_parameters
@@ -30,19 +27,10 @@ from harness.spec import default_spec
 from harness.spec.cases import get_case, read_case
 from harness.spec.dofs import NDOF
 
-ECHO_SOURCE = REPO_ROOT / "tests" / "physics" / "echo_controller.c"
 F32 = np.float32
 RPM = np.pi / 30.0
 
 
-@pytest.fixture(scope="module")
-def echo_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    gcc = shutil.which("gcc")
-    if gcc is None:
-        pytest.skip("gcc not available to build the test controller")
-    out = tmp_path_factory.mktemp("echo") / "libecho.so"
-    subprocess.run([gcc, "-shared", "-fPIC", "-O1", "-o", str(out), str(ECHO_SOURCE)], check=True)
-    return out
 
 
 def _echo_case(folder: Path, lib: Path, mode: str = "normal", proc: str = "DISCON", tmax: float = 0.1) -> Path:
