@@ -129,3 +129,20 @@ def pitched_rotation(r_coned: np.ndarray, pitch: float) -> np.ndarray:
 def coned_from_pitched(pitch: float) -> np.ndarray:
     """The matrix turning pitched-frame components (j) into coned-frame components (i): ``Rz(-pitch)``."""
     return rot_z(-pitch)
+
+
+def quaternion_right_product(r: np.ndarray) -> np.ndarray:
+    """The 4x4 matrix ``Q(r)`` with ``Q(r) p = p (x) r`` (Hamilton product of Euler parameters ``(e0, e1, e2,
+    e3)``), so that ``R(Q(r) p) = R(p) R(r)``: a constant body-fixed rotation ``R(r)`` appended to a frame.
+    Linear in ``p``: the rates ``Q(r) p_t``, ``Q(r) p_tt`` describe the same inertial angular velocity and
+    acceleration as ``p_t``, ``p_tt`` do for ``p``."""
+    r0, r1, r2, r3 = (float(x) for x in r)
+    return np.array([[r0, -r1, -r2, -r3],
+                     [r1, r0, r3, -r2],
+                     [r2, -r3, r0, r1],
+                     [r3, r2, -r1, r0]])
+
+
+def z_rotation_parameters(angle: float) -> np.ndarray:
+    """Euler parameters of ``rot_z(angle)``: ``(cos(angle/2), 0, 0, sin(angle/2))``."""
+    return np.array([np.cos(0.5 * angle), 0.0, 0.0, np.sin(0.5 * angle)])

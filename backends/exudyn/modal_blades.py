@@ -154,15 +154,55 @@ class ModalBlades:
         The root clamp's hub-side frame is the blade frame pitched by the initial ``BlPitch``; its
         ``offsetUserFunction`` adds the rotation ``-(theta_k(t) - BlPitch)`` about the pitch axis j3 (the last
         of Exudyn's Tait-Bryan offset angles, applied to the hub-side frame in the index-3 constraints, so the
-        blade frame is ``[i1 i2 i3] Rz(-theta_k(t))`` exactly, ``frames.pitched_rotation``). The pitch rate
-        then enters the blade's velocities and inertia forces through the constraint (ElastoDyn with
-        ``PitchDOF = False`` drops it: a pitch-rate times blade-inertia difference, second order here); the
-        aerodynamic kinematics drop it as ElastoDyn does (:attr:`pitch_driven`).
+        blade frame is ``[i1 i2 i3] Rz(-theta_k(t))`` exactly, ``frames.pitched_rotation``). The offset holds
+        the step-end pitch over each step and :meth:`turn_pitch` turns the state to it at the step start, so
+        the constraint never moves the blade about its pitch axis: no pitch rate enters the blade's
+        velocities and inertia forces, as in ElastoDyn with ``PitchDOF = False``. (Left to the index-3
+        constraint, the pitch rate would: at ROSCO's 10 deg/s pitch-rate limit the deflected blades' inertia
+        about the pitch axis, ``sum m r x_flap`` ~ 2e6 kg m^2 per blade, then moves the rotor speed by 0.15 rpm
+        whenever the rate switches, and rosco_step's TTDspSS was 4.4 % NRMSE off OpenFAST instead of 1.1 %.)
+        The aerodynamic kinematics use the hub's rotation for the blade frames (:attr:`pitch_driven`).
         """
         mbs, ref = self.model.mbs, float(self.model.init.pitch)
         for k, joint in enumerate(self.root_joints):
             mbs.SetObjectParameter(joint, "offsetUserFunction", pitch.root_offset(k, ref))
         self.pitch_driven = True
+
+    def turn_pitch(self, delta: np.ndarray) -> None:
+        """Turn every blade frame about its pitch axis by ``delta_k`` (rad, a pitch increment) in the state at
+        the step start, without changing its inertial angular velocity: ElastoDyn's pitch is an angle only
+        (``PitchDOF = False``: ``SetCoordSy`` turns the blade triads and mode shapes by ``BlPitch``,
+        ElastoDyn.f90:6260-6323, and no velocity or inertia term has a pitch rate).
+
+        The blade frame becomes ``A Rz(-delta_k)`` (positive pitch turns j1, j2 about ``-j3``), i.e. the root
+        node's Euler parameters ``p`` become ``Q(r) p`` (:func:`frames.quaternion_right_product`, ``r`` those
+        of ``Rz(-delta_k)``) and so do their rates, in Exudyn's current and start-of-step states (the
+        coordinates are displacements from the reference parameters); the root position, the modal
+        coordinates and all inertial velocities stay. The root clamps' offset holds the step-end pitch
+        (:meth:`prescribe_pitch`), which the turned state then satisfies: the pitch rate never enters the
+        blades' kinematics or inertia.
+        """
+        import exudyn as exu
+
+        delta = np.asarray(delta, dtype=float)
+        if not np.any(delta):
+            return
+        mbs, sd = self.model.mbs, self.model.mbs.systemData
+        turns = [(mbs.GetNodeODE2Index(b.node_ref) + 3,
+                  np.asarray(mbs.GetNodeParameter(b.node_ref, "referenceCoordinates"), dtype=float)[3:7],
+                  frames.quaternion_right_product(frames.z_rotation_parameters(-float(d))))
+                 for b, d in zip(self.bodies, delta, strict=True) if d != 0.0]
+        for cfg in (exu.ConfigurationType.Current, exu.ConfigurationType.StartOfStep):
+            u = np.array(sd.GetODE2Coordinates(configuration=cfg))
+            rates = [np.array(sd.GetODE2Coordinates_t(configuration=cfg)),
+                     np.array(sd.GetODE2Coordinates_tt(configuration=cfg))]
+            for i, ref, q in turns:
+                u[i:i + 4] = q @ (ref + u[i:i + 4]) - ref
+                for r in rates:
+                    r[i:i + 4] = q @ r[i:i + 4]
+            sd.SetODE2Coordinates(u.tolist(), configuration=cfg)
+            sd.SetODE2Coordinates_t(rates[0].tolist(), configuration=cfg)
+            sd.SetODE2Coordinates_tt(rates[1].tolist(), configuration=cfg)
 
     def root_moments(self, pitch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``RootMxc``, ``RootMyc`` (N m) of every blade in the coned frame from the root clamps' torques in the
@@ -278,9 +318,10 @@ class ModalBlades:
 
     def aero_frame_rate(self, w: np.ndarray, a: np.ndarray) -> np.ndarray:
         """The blade frames' angular velocities (B, 3) (rad/s, inertial) as the aerodynamic kinematics see them:
-        ``w`` itself, or, once a ServoDyn drives the pitch (:attr:`pitch_driven`), ``w`` without its pitch rate
+        ``w`` itself, or, once a ServoDyn drives the pitch (:attr:`pitch_driven`), ``w`` without any rate
         about each span axis ``j3 = a[:, :, 2]`` relative to the hub, ``w - ((w - w_hub) . j3) j3``, as ElastoDyn
-        with ``PitchDOF = False`` (the pitch enters its kinematics as an angle only)."""
+        with ``PitchDOF = False`` (the pitch enters its kinematics as an angle only; with :meth:`turn_pitch`
+        the blade frames carry no pitch rate, so this removes only the Newton residual's share)."""
         if not self.pitch_driven:
             return w
         import exudyn as exu

@@ -13,9 +13,11 @@ The same sequence as kane_native and OpenFAST v5.0.0 (``FAST_Solver.f90`` ``FAST
   gives ``out_n+1``;
 * over the step the commands are ElastoDyn's inputs interpolated between ``out_n`` and ``out_n+1``
   (``ED_Input_ExtrapInterp1``): the blade pitch per blade through
-  :func:`~harness.physics.controller.pitch.elastodyn_pitch_input` (:class:`PrescribedPitch`, the rotation of
-  each blade-root clamp about the pitch axis, evaluated by Exudyn at its constraint times) and the generator
-  torque linearly (a ``LoadCoordinate`` user function on the HSS coordinate, ``-GenTrq``).
+  :func:`~harness.physics.controller.pitch.elastodyn_pitch_input` (:class:`PrescribedPitch`; the rotation of
+  each blade-root clamp about the pitch axis holds the step-end value, to which the blades are turned at the
+  step start after the loads, :meth:`ExudynServo.advance_pitch`: the pitch is an angle, never a rate, as in
+  ElastoDyn) and the generator torque linearly (a ``LoadCoordinate`` user function on the HSS coordinate,
+  ``-GenTrq``).
 
 Outputs at ``t_n``: ``BlPitchC1..3`` = ``BldPitch1..3`` (``PitchDOF = False``: ElastoDyn's pitch is the
 command), ``GenTq``, ``GenPwr`` (ServoDyn's, from the extrapolated speed) of ``out_n``.
@@ -76,12 +78,17 @@ class PrescribedPitch:
         s = min(max((t - self.t_n) / self.dt, 0.0), 1.0)
         return elastodyn_pitch_input(self.com_n, self.com_next, s)
 
+    def held(self) -> np.ndarray:
+        """The pitch (rad) of every blade at the step end ``t_n + dt``, which the root clamps hold over the
+        step (the blades are turned to it at the step start, :meth:`ExudynServo.advance_pitch`)."""
+        return self.at(self.t_n + self.dt)
+
     def root_offset(self, k: int, pitch_ref: float) -> Callable[[Any, float, int, Any], list[float]]:
         """Exudyn's ``offsetUserFunction`` of blade ``k``'s root clamp, whose hub-side frame is the blade frame
         pitched by ``pitch_ref`` (rad): the extra Tait-Bryan rotation ``(0, 0, -(pitch_k(t) - pitch_ref))``
         about the pitch axis j3 (positive pitch turns j1, j2 about ``-j3``; ``frames.pitched_rotation``)."""
         def offset(mbs: Any, t: float, item: int, par: Any) -> list[float]:
-            return [0.0, 0.0, 0.0, 0.0, 0.0, -(float(self.at(t)[k]) - pitch_ref)]
+            return [0.0, 0.0, 0.0, 0.0, 0.0, -(float(self.held()[k]) - pitch_ref)]
 
         return offset
 
@@ -238,6 +245,12 @@ class ExudynServo:
         self._apply(t_n, self.out_n, out_next)
         self._keep(t_n + self.dt, out_next)
         self.out_n = out_next
+
+    def advance_pitch(self, t_n: float) -> None:
+        """After the step's loads: turn the blades from the pitch at ``t_n`` to the step-end pitch, which the
+        root clamps hold over the step (:meth:`ModalBlades.turn_pitch`; ElastoDyn's pitch is an angle only)."""
+        delta = self.pitch.at(t_n + self.dt) - self.pitch.at(t_n)
+        self.model.blades.turn_pitch((delta + math.pi) % TWO_PI - math.pi)
 
     def channels(self, times: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, str]]:
         """``BldPitch1..3``, ``BlPitchC1..3``, ``GenTq``, ``GenPwr`` at the output ``times``."""

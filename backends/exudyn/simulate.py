@@ -131,10 +131,12 @@ def _run(model: Any, loads: StepLoads, case: Case, opts: ExudynOptions, options:
 
     def pre_step(t: float) -> None:
         """Exudyn's pre-step work at the step start ``t``: ServoDyn (once per step) before the loads, whose
-        aerodynamics then see the blades at the pitch of ``t``."""
+        aerodynamics then see the blades at the pitch of ``t``; then the blades turn to the step-end pitch."""
         if servo is not None:
             servo.pre_step(t)
         step_loads(t)
+        if servo is not None:
+            servo.advance_pitch(t)
 
     step_loads(0.0)  # loads at t = 0 enter the initial accelerations and the t = 0 outputs
     sim = case.sim

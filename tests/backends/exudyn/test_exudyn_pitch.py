@@ -1,7 +1,7 @@
-"""exudyn's prescribed blade pitch (ElastoDyn PitchDOF = False: the pitch is a time-varying rotation of each blade
-about its pitch axis): the blade frames follow the commanded angle exactly, the pitch rate enters the blade's
-angular velocity, the interpolation within a step is ElastoDyn's, and the Exudyn joint-output frames the root
-loads rely on."""
+"""exudyn's prescribed blade pitch (ElastoDyn PitchDOF = False: the pitch is an angle, never a rate): the blade
+frames follow the commanded angle exactly while their angular velocity stays the hub's (no pitch rate in the
+kinematics or inertia), the interpolation within a step is ElastoDyn's, the Euler-parameter turn is exact, and
+the Exudyn joint-output frames the root loads rely on."""
 
 from __future__ import annotations
 
@@ -21,21 +21,45 @@ CUBIC = np.array([5.0, 10.0, -8.0])            # rad/s^3: theta_k(t) = theta_0 +
 
 
 def test_interpolation_within_a_step_is_elastodyns() -> None:
-    """Linear between the commands at t_n and t_n+1, held outside the step; the root offset is -(theta - ref)."""
+    """Linear between the commands at t_n and t_n+1, held outside the step; the root offset is -(theta - ref) of
+    the step-end pitch throughout the step."""
     p = PrescribedPitch(0.01, np.zeros(3))
     np.testing.assert_array_equal(p.at(0.3), np.zeros(3))
     p.set_step(0.5, np.array([0.1, 0.2, 0.3]), np.array([0.2, 0.2, 0.1]))
     np.testing.assert_allclose(p.at(0.5025), [0.125, 0.2, 0.25], atol=1e-15)
     np.testing.assert_allclose(p.at(0.6), [0.2, 0.2, 0.1], atol=1e-15)
     np.testing.assert_allclose(p.at(0.4), [0.1, 0.2, 0.3], atol=1e-15)
-    assert p.root_offset(2, 0.05)(None, 0.5025, 0, None) == pytest.approx([0, 0, 0, 0, 0, -0.2], abs=1e-14)
+    np.testing.assert_allclose(p.held(), [0.2, 0.2, 0.1], atol=1e-15)
+    assert p.root_offset(2, 0.05)(None, 0.5025, 0, None) == pytest.approx([0, 0, 0, 0, 0, -0.05], abs=1e-14)
 
 
-def test_pitched_blades_turn_by_exactly_the_commanded_angle() -> None:
-    """A parked, deflecting turbine whose blades pitch by theta_k = theta_0 + c_k t^3: after 0.2 s blade k's
-    floating frame is its current coned frame (from the hub body) turned by theta_k(t) about -i3 (to 1e-9), and
-    its angular velocity relative to the hub is -theta_k' i3 (the index-3 integrator's velocity of a constraint
-    sampled at the step ends: within 1 % of the rate)."""
+def test_quaternion_right_product_appends_a_body_rotation() -> None:
+    """R(Q(r) p) = R(p) Rz(a) to round-off, Q(r) is orthogonal (the Euler-parameter norm and p . p_t stay), and
+    Q(r) p_t gives the same inertial angular velocity G(p) p_t (Exudyn's EulerParameters2G) as p_t for p."""
+    from exudyn.rigidBodyUtilities import (
+        EulerParameters2G,
+        EulerParameters2RotationMatrix,
+        RotationMatrix2EulerParameters,
+    )
+
+    p = np.array(RotationMatrix2EulerParameters(frames.exp_rotation(np.array([0.3, -0.7, 1.1]))))
+    w = np.array([0.4, -1.3, 2.2])
+    p_t = 0.25 * np.array(EulerParameters2G(p)).T @ w          # Exudyn's G: w = G p_t, G G^T = 4 I
+    a = -0.37
+    q = frames.quaternion_right_product(frames.z_rotation_parameters(a))
+    np.testing.assert_allclose(EulerParameters2RotationMatrix(q @ p),
+                               np.array(EulerParameters2RotationMatrix(p)) @ frames.rot_z(a), atol=1e-15)
+    np.testing.assert_allclose(q @ q.T, np.eye(4), atol=1e-15)
+    np.testing.assert_allclose(np.array(EulerParameters2G(p)) @ p_t, w, atol=1e-14)
+    np.testing.assert_allclose(np.array(EulerParameters2G(q @ p)) @ (q @ p_t), w, atol=1e-14)
+
+
+def test_pitched_blades_turn_by_exactly_the_commanded_angle_without_a_pitch_rate() -> None:
+    """A parked, deflecting turbine whose blades pitch by theta_k = theta_0 + c_k t^3 (the step's turn at every
+    step start, as ExudynServo.advance_pitch does): after 0.2 s blade k's floating frame is its current coned
+    frame (from the hub body) turned by theta_k(t) about -i3 (to 1e-9), while its angular velocity is the hub's
+    (to 1e-6 rad/s, the Newton tolerance; with the pitch rate it would differ by 3 c_k t^2 = 0.6 rad/s for
+    blade 2)."""
     import exudyn as exu
 
     case = get_case("free_decay_parked").with_sim(tmax=0.2, dt=0.01, dt_out=0.01)
@@ -48,20 +72,20 @@ def test_pitched_blades_turn_by_exactly_the_commanded_angle() -> None:
 
     def pre_step(t: float) -> None:
         pitch.set_step(t, theta0 + CUBIC * t**3, theta0 + CUBIC * (t + case.sim.dt) ** 3)
+        model.blades.turn_pitch(pitch.held() - pitch.at(t))
 
     run(mbs, case.sim.tmax, case.sim.dt, case.sim.dt_out, SolverOptions(), pre_step=pre_step)
     ov, cur = exu.OutputVariableType, exu.ConfigurationType.Current
     r_hub = mbs.GetObjectOutputBody(model.hub, ov.RotationMatrix, localPosition=[0.0] * 3,
                                     configuration=cur).reshape(3, 3)
     w_hub = mbs.GetObjectOutputBody(model.hub, ov.AngularVelocity, localPosition=[0.0] * 3, configuration=cur)
-    t_end = case.sim.tmax
-    theta, rate = theta0 + CUBIC * t_end**3, 3.0 * CUBIC * t_end**2
+    theta = theta0 + CUBIC * case.sim.tmax**3
     for k, body in enumerate(model.blades.bodies):
         coned = frames.coned_rotation(r_hub, k, 3, float(model.params.precone[k]))
         a = mbs.GetNodeOutput(body.node_ref, ov.RotationMatrix, cur).reshape(3, 3)
         np.testing.assert_allclose(a, frames.pitched_rotation(coned, float(theta[k])), atol=1e-9)
         w = mbs.GetNodeOutput(body.node_ref, ov.AngularVelocity, cur)
-        np.testing.assert_allclose(w - w_hub, -rate[k] * coned[:, 2], atol=0.01 * abs(rate[k]))
+        np.testing.assert_allclose(w, w_hub, atol=1e-6)
     assert abs(np.rad2deg(theta[1] - theta0)) > 4.0     # the blades did turn (4.6 deg)
 
 
