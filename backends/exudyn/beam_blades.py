@@ -30,6 +30,7 @@ blade axis, in the coned frame (OoPDefl along i1, IPDefl along i2).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -359,7 +360,13 @@ class BeamBlades:
     def structural_nodes(self, kin: BladeKinematics) -> np.ndarray:
         return kin.positions
 
-    def apply_point_loads(self, kin: BladeKinematics, forces: np.ndarray, moments: np.ndarray) -> None:
+    def apply_point_loads(self, kin: BladeKinematics, forces: np.ndarray, moments: np.ndarray,
+                          step_end: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+        """Point forces/moments (B, nodes, 3) (N, N m, inertial) at the beam nodes; ``step_end`` (if given) maps
+        the stacked ``[forces, moments]`` to the values applied over the step (the coupling's input
+        extrapolation, :mod:`backends.exudyn.extrapolation`)."""
+        if step_end is not None:
+            forces, moments = step_end(np.stack([forces, moments]))
         mbs = self.model.mbs
         for k in range(len(self.nodes)):
             for n in range(self.span.size):

@@ -23,11 +23,13 @@ moment ``sum (p_J - r_0) x F_J + M_J`` about it and the modal forces
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numba import njit
 
+from backends.exudyn.extrapolation import join_generalized, split_generalized
 from backends.exudyn.modal_blades import BladeKinematics, hub_motion
 
 __all__ = ["apply_modal_loads", "modal_kinematics"]
@@ -162,14 +164,20 @@ class ModalLoadTables:
 
 
 def apply_modal_loads(blades: Any, tables: ModalLoadTables, kin: BladeKinematics, forces: np.ndarray,
-                      moments: np.ndarray, scale: np.ndarray) -> None:
+                      moments: np.ndarray, scale: np.ndarray,
+                      step_end: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
     """:meth:`backends.exudyn.modal_blades.ModalBlades.apply_point_loads` of the point loads ``scale_J forces``,
-    ``scale_J moments`` (``scale`` (M,) the element lengths of loads per unit length) on :func:`modal_loads`."""
+    ``scale_J moments`` (``scale`` (M,) the element lengths of loads per unit length) on :func:`modal_loads`;
+    ``step_end`` as there."""
     modal_loads(forces, moments, scale, kin.positions, kin.pitched, kin.q, *tables.tables, tables.f_tot,
                 tables.m_tot, tables.modal)
     mbs = blades.model.mbs
-    f_tot, m_tot, modal = tables.f_tot.tolist(), tables.m_tot.tolist(), tables.modal.tolist()
+    f_tot, m_tot, modal = tables.f_tot, tables.m_tot, tables.modal
+    if step_end is not None:
+        f_tot, m_tot, modal = split_generalized(step_end(join_generalized(f_tot, m_tot, modal)))
+    f_tot, m_tot, modal = f_tot.tolist(), m_tot.tolist(), modal.tolist()
     for k in range(len(blades.bodies)):
         mbs.SetLoadParameter(blades._force[k], "loadVector", f_tot[k])
         mbs.SetLoadParameter(blades._torque[k], "loadVector", m_tot[k])
         mbs.SetObjectParameter(blades.extra_ode2[k], "forceVector", modal[k])
+

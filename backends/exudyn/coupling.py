@@ -3,7 +3,7 @@ every node at its own position and time) and the generator torque of the simple 
 (``harness.physics.controller.simple_vs``; with a Bladed DLL ServoDyn's loose coupling, :mod:`.servo`, owns
 the torque and the blade pitch instead).
 
-Scheme (loose coupling, the state at the start of step n drives the loads held over the step):
+Scheme (loose coupling, the state at the start of step n drives the loads applied over the step):
 
 1. blade line-mesh motion from the Exudyn state (:meth:`ModalBlades.kinematics` /
    :meth:`BeamBlades.kinematics`): root, structural nodes, tip;
@@ -20,7 +20,13 @@ Scheme (loose coupling, the state at the start of step n drives the loads held o
 5. generator torque ``T(t, GenSpeed)`` applied to the HSS coordinate as ``-T`` (its reaction through the
    gearbox is carried by the gear constraint and the drivetrain spring, as GBoxTrq in ElastoDyn).
 
-OpenFAST extrapolates its inputs linearly over the step; here they are held (zero-order), a lag of dt/2.
+The aerodynamic loads of step 4 are applied over the step as OpenFAST's ElastoDyn gets its inputs,
+extrapolated linearly to the step end, ``2 u_n - u_n-1`` (:mod:`backends.exudyn.extrapolation`), on the
+generalized forces Exudyn receives (the modal blades' frame force and moment, inertial, and modal forces,
+body frame; the beam blades' nodal loads): the modal forces are projections on the blade frame at ``t_n``, so
+extrapolating the inertial node loads instead would turn the thrust by ``omega dt`` into the rotor plane
+(IPDefl1 0.2 -> 0.6 % NRMSE on rosco_step, measured). The simple-VS generator torque of step 5 is held
+(zero-order).
 
 Steps 2 to 4 run on the shared compiled kernels by default (:mod:`backends.exudyn.compiled_loads`), with the
 modal blades' step 1 and load projection compiled too (:mod:`backends.exudyn.blade_kernels`); the numbers equal
@@ -37,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from backends.exudyn import frames
+from backends.exudyn.extrapolation import LinearExtrapolation
 from backends.exudyn.servo import records_at
 from harness.errors import CaseError, SimulationError
 from harness.physics.aero.channels import ROTOR_UNITS, aero_output_units
@@ -85,6 +92,9 @@ class StepLoads:
     _kernel: Any = None
     _tables: Any = None
     _aero_rows: dict[float, np.ndarray] = field(default_factory=dict)
+    #: the structural nodes' aerodynamic loads per unit length as applied over a step: OpenFAST's linear
+    #: extrapolation to the step end of the values at the step starts
+    aero_extrapolation: LinearExtrapolation = field(default_factory=LinearExtrapolation)
 
     @classmethod
     def create(cls, model: Any, spec: TurbineSpec, case: Case, compiled: bool = True) -> StepLoads:
@@ -172,13 +182,19 @@ class StepLoads:
             f_len, m_len = self._numpy_aero(kin, nodes, t, rec)
         else:
             f_len, m_len = self._compiled_aero(kin, nodes, t, rec is not None)
+
+
+        def step_end(u: np.ndarray) -> np.ndarray:
+            """The loads on Exudyn's coordinates at the step end: 2 u_n - u_n-1 (module docstring)."""
+            return self.aero_extrapolation(t, u)
+
         if modal:
             if self._tables is None:
                 self._tables = blade_kernels.ModalLoadTables(blades)
-            blade_kernels.apply_modal_loads(blades, self._tables, kin, f_len, m_len, self.load_dr)
+            blade_kernels.apply_modal_loads(blades, self._tables, kin, f_len, m_len, self.load_dr, step_end)
         else:
             dr = self.load_dr[:, None]
-            blades.apply_point_loads(kin, f_len * dr, m_len * dr)
+            blades.apply_point_loads(kin, f_len * dr, m_len * dr, step_end)
 
     def _numpy_aero(self, kin: Any, nodes: np.ndarray, t: float, rec: dict[str, float] | None
                     ) -> tuple[np.ndarray, np.ndarray]:

@@ -20,12 +20,14 @@ Tip deflections are ElastoDyn's: ``d_j = (sum phi_m,tip q_m, sum psi_m,tip q_m)`
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from backends.exudyn import frames
+from backends.exudyn.extrapolation import join_generalized, split_generalized
 from backends.exudyn.modal_bodies import blade_body
 from backends.exudyn.stiffening import axial_coriolis, blade_stiffening
 from backends.exudyn.turbine import (
@@ -341,8 +343,12 @@ class ModalBlades:
         """Current positions (B, BldNodes, 3) of the load-carrying nodes."""
         return kin.positions[:, 1:-1]
 
-    def apply_point_loads(self, kin: BladeKinematics, forces: np.ndarray, moments: np.ndarray) -> None:
-        """Apply point forces/moments (B, BldNodes, 3) (N, N m, inertial) at the blade nodes.
+    def apply_point_loads(self, kin: BladeKinematics, forces: np.ndarray, moments: np.ndarray,
+                          step_end: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+        """Apply point forces/moments (B, BldNodes, 3) (N, N m, inertial) at the blade nodes; ``step_end`` (if
+        given) maps the generalized loads below, joined per blade as ``[F, M, f]``
+        (:func:`extrapolation.join_generalized`), to the values applied over the step (the coupling's input
+        extrapolation, :mod:`backends.exudyn.extrapolation`).
 
         Their virtual work on the FFRF coordinates: the resultant ``sum F_J`` at the floating frame, the
         moment ``sum (p_J - r_0) x F_J + M_J`` about it, and the modal forces
@@ -363,6 +369,8 @@ class ModalBlades:
         modal = (f_loc[..., 0] @ bp.phi.T + f_loc[..., 1] @ bp.psi.T
                  - np.einsum("abm,kb,km->ka", bp.axred, kin.q, f_loc[..., 2])
                  - m_loc[..., 0] @ bp.dpsi.T + m_loc[..., 1] @ bp.dphi.T)
+        if step_end is not None:
+            f_tot, m_tot, modal = split_generalized(step_end(join_generalized(f_tot, m_tot, modal)))
         for k in range(len(self.bodies)):
             mbs.SetLoadParameter(self._force[k], "loadVector", f_tot[k].tolist())
             mbs.SetLoadParameter(self._torque[k], "loadVector", m_tot[k].tolist())

@@ -12,8 +12,9 @@ Settings (measured here with Exudyn 1.13.6; ``SimulationSettings.timeIntegration
 * sensors stored in memory every ``case.sim.dt_out``.
 
 Per-step work (geometric stiffness, aerodynamics, generator torque) runs in Exudyn's pre-step user function,
-i.e. from the state at the start of the step, and is held over the step (loose coupling, as OpenFAST's
-``ModCoupling = 1`` without correction steps, but zero-order rather than linear extrapolation). With a Bladed
+i.e. from the state at the start of the step (loose coupling, as OpenFAST's ``ModCoupling = 1`` without
+correction steps); the aerodynamic loads are applied over the step extrapolated linearly to its end as
+OpenFAST extrapolates ElastoDyn's inputs (:mod:`backends.exudyn.extrapolation`), the rest is held. With a Bladed
 DLL, ServoDyn is called there too (once per step, :mod:`backends.exudyn.servo`) and its pitch and torque
 commands are interpolated within the step by user functions (the blade-root clamps' offsets, the HSS load).
 """
