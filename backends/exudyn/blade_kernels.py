@@ -180,4 +180,3 @@ def apply_modal_loads(blades: Any, tables: ModalLoadTables, kin: BladeKinematics
         mbs.SetLoadParameter(blades._force[k], "loadVector", f_tot[k])
         mbs.SetLoadParameter(blades._torque[k], "loadVector", m_tot[k])
         mbs.SetObjectParameter(blades.extra_ode2[k], "forceVector", modal[k])
-

@@ -183,7 +183,6 @@ class StepLoads:
         else:
             f_len, m_len = self._compiled_aero(kin, nodes, t, rec is not None)
 
-
         def step_end(u: np.ndarray) -> np.ndarray:
             """The loads on Exudyn's coordinates at the step end: 2 u_n - u_n-1 (module docstring)."""
             return self.aero_extrapolation(t, u)
