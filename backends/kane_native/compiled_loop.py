@@ -168,86 +168,79 @@ def _record_at(w_time, w_cols, t):
 def _wind_at(t, wind, positions, out) -> int:
     """InflowWind's velocity (m/s) at ``positions`` (B, N, 3) (m, inertial) at ``t`` into ``out`` (B, N, 3): the
     uniform or steady field (:func:`uniform_velocity`) or the TurbSim field without a wind-box rotation
-    (:func:`harness.physics.inflow._grid3d.grid3d_velocity`, as :meth:`TurbSimField.velocity` calls it). Returns 0,
-    or ``ST_WIND`` for a point or time outside the TurbSim field."""
+    (:func:`harness.physics.inflow._grid3d.grid3d_velocity`, as :meth:`TurbSimField.velocity` calls it, on the
+    points as one (B N, 3) list). Returns 0, or ``ST_WIND`` for a point or time outside the TurbSim field."""
     w_time, w_cols, ref_h, ref_l, rotate, to_wind, ref_pos, ts_vel, ts_tower, ts_par = wind
     if ts_par[W_TURBSIM] == 0.0:
         uniform_velocity(_record_at(w_time, w_cols, t), ref_h, ref_l, rotate, to_wind, ref_pos, positions, out)
         return 0
-    n = positions.shape[0] * positions.shape[1]
-    status, _ = grid3d_velocity(ts_vel, ts_tower, t, positions.reshape(n, 3), ts_par[W_GRID_BASE], ts_par[W_INV_DZ],
+    n_b, n_n = positions.shape[0], positions.shape[1]
+    points = np.empty((n_b * n_n, 3))        # copied, not reshaped: numba compiles a reshape's shape-error
+    vel = np.empty((n_b * n_n, 3))           # message formatting (some seconds) into every caller
+    for k in range(n_b):
+        for j in range(n_n):
+            for c in range(3):
+                points[k * n_n + j, c] = positions[k, j, c]
+    status, _ = grid3d_velocity(ts_vel, ts_tower, t, points, ts_par[W_GRID_BASE], ts_par[W_INV_DZ],
                                 ts_par[W_INV_DY], ts_par[W_Y_HALF], ts_par[W_INIT_X], ts_par[W_INV_MWS],
-                                ts_par[W_RATE], ts_par[W_PERIODIC] != 0.0, out.reshape(n, 3))
+                                ts_par[W_RATE], ts_par[W_PERIODIC] != 0.0, vel)
+    for k in range(n_b):
+        for j in range(n_n):
+            for c in range(3):
+                out[k, j, c] = vel[k * n_n + j, c]
     return 0 if status == STATUS_OK else ST_WIND
 
 
 @njit(cache=True)
-def _level_pre(t, q, u, pitch, kin, motion, wind, rotor, ab):
-    """AeroDyn's inputs at the level: node motion, wind, BEM inputs (``rotor_prepare``); ``(wind status,
-    rotor_prepare's result)`` (with a wind status the BEM inputs are not used)."""
-    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
-        moment, f_struct, m_struct = ab
-    _, _, _, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat = motion
-    omega = node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat,
-                            arm_mat, pos, vel, frames, root, hub, xs, p_struct)
-    ws = _wind_at(t, wind, pos, inflow)
-    twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
-        lump, couple_w, near, gather, hub_lump = rotor
-    return ws, rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow, warm_phi, warm_valid, twist,
-                             curve, has_curve, nodes_const, params_const, low_tsr_fade, node_out, rotor_out)
-
-
-@njit(cache=True)
-def _level_post(rotor, ab, xe_all, ze_all, bf, bm):
-    """AeroDyn's loads from the BEM solution (``rotor_finish``) as ElastoDyn's blade loads ``bf``, ``bm``."""
-    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
-        moment, f_struct, m_struct = ab
-    twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
-        lump, couple_w, near, gather, hub_lump = rotor
-    rotor_finish(pos, root, hub, p_struct, warm_phi, warm_valid, chord, rho, interp, lump, couple_w, near, gather,
-                 hub_lump, xe_all, ze_all, bem_out, rotor_out, force, moment, f_struct, m_struct)
-    to_elastodyn(f_struct, m_struct, bf, bm)
-
-
-@njit(cache=True)
-def _channels(x, f, kin, servo, has_aero, bf, bm, outc, out):
-    """ElastoDyn's output channels at the level into ``out`` (``structural_channels_kin``)."""
-    structural_channels_kin(x[:NDOF].copy(), x[NDOF:].copy(), f[NDOF:].copy(), servo[:NB].copy(), kin, bf, bm,
-                            has_aero, outc[0], outc[1], outc[2], out)
-
-
-@njit(cache=True)
-def _hub_wind(t, has_aero, wind, hub, out) -> int:
-    """InflowWind at the moving hub ``hub`` (the apex of the level) into ``out`` (3,), zero without aerodynamics;
-    the status of :func:`_wind_at`."""
-    out[:] = 0.0
-    if not has_aero:
-        return 0
+def _point_wind(t, wind, point, out) -> int:
+    """InflowWind at one point ``point`` (3,) (m, inertial) into ``out`` (3,); the status of :func:`_wind_at`."""
+    pos = np.empty((1, 1, 3))
     vel = np.empty((1, 1, 3))
-    status = _wind_at(t, wind, hub.copy().reshape(1, 1, 3), vel)
-    out[:] = vel[0, 0]
+    for c in range(3):
+        pos[0, 0, c] = point[c]
+    status = _wind_at(t, wind, pos, vel)
+    for c in range(3):
+        out[c] = vel[0, 0, c]
     return status
 
 
 @njit(cache=True)
-def _dll_level(t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w) -> int:
-    """With a DLL, ServoDyn's inputs at the level: ElastoDyn's channels into ``chan``, the measured inputs into
-    ``meas`` (:func:`_dll_measure`) and the hub wind into ``hub_w``; the wind's status."""
-    _channels(x, f, kin, servo, has_aero, bf, bm, outc, chan)
-    _dll_measure(x, servo, sp, chan, meas)
-    return _hub_wind(t, has_aero, wind, ab[4], hub_w)
+def _level_aero(t, q, u, pitch, kin, motion, wind, rotor, ab, bf, bm) -> int:
+    """AeroDyn at the level into ElastoDyn's blade loads ``bf``, ``bm``: node motion, wind, BEM inputs
+    (``rotor_prepare``), the BEM (``bem_kernel``) and the loads (``rotor_finish``, ``to_elastodyn``). Returns 0,
+    the wind's status or ``ST_AERO`` (a node the BEM inputs or the BEM refused)."""
+    pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
+        moment, f_struct, m_struct = ab
+    _, _, _, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat = motion
+    twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
+        lump, couple_w, near, gather, hub_lump = rotor
+    omega = node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat,
+                            arm_mat, pos, vel, frames, root, hub, xs, p_struct)
+    ws = _wind_at(t, wind, pos, inflow)
+    if ws != 0:
+        return ws
+    ok, nodes, params, xe_all, ze_all = rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow,
+                                                       warm_phi, warm_valid, twist, curve, has_curve, nodes_const,
+                                                       params_const, low_tsr_fade, node_out, rotor_out)
+    if not ok:
+        return ST_AERO
+    bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
+    if bs >= 0:
+        return ST_AERO
+    rotor_finish(pos, root, hub, p_struct, warm_phi, warm_valid, chord, rho, interp, lump, couple_w, near, gather,
+                 hub_lump, xe_all, ze_all, bem_out, rotor_out, force, moment, f_struct, m_struct)
+    to_elastodyn(f_struct, m_struct, bf, bm)
+    return 0
 
 
 @njit(cache=True)
-def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw, times, chan, have_chan):
-    """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`); ElastoDyn's channels
-    copied from ``chan`` when ``have_chan`` (the DLL's measurement computed them at this level). Returns the status
-    of the reference point's wind (:func:`_wind_at`)."""
+def _row(i, t, servo, has_aero, wind, ab, out_index, chan, data, raw, times) -> int:
+    """Output row ``i`` at ``t`` (:meth:`backends.kane_native.compiled_rows.RowStore.add`): ElastoDyn's channels
+    ``chan`` of the level, ServoDyn's outputs and AeroDyn's raw quantities. Returns the status of the reference
+    point's wind (:func:`_point_wind`)."""
     n_struct = data.shape[1] - 2 - NB
-    if have_chan:
-        data[i, :n_struct] = chan
-    else:
-        _channels(x, f, kin, servo, has_aero, bf, bm, outc, data[i, :n_struct])
+    for c in range(n_struct):
+        data[i, c] = chan[c]
     data[i, n_struct] = 1e-3 * servo[R_GEN]
     data[i, n_struct + 1] = 1e-3 * servo[R_PWR]
     for k in range(NB):
@@ -263,12 +256,10 @@ def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, da
     norm = math.sqrt(xs[0] * xs[0] + xs[1] * xs[1] + xs[2] * xs[2])
     for c in range(3):
         raw[i, 11 + c] = xs[c] / norm
-    ref = np.empty((1, 1, 3))
-    ref[0, 0] = wind[6]
-    vel = np.empty((1, 1, 3))
-    status = _wind_at(t, wind, ref, vel)
+    vel = np.empty(3)
+    status = _point_wind(t, wind, wind[6], vel)
     for c in range(3):
-        raw[i, 14 + c] = vel[0, 0, c]
+        raw[i, 14 + c] = vel[c]
     n_out = out_index.size
     srcs = (bem_out[bem_rows.OUT_PHI], node_out[3], bem_out[bem_rows.OUT_A], bem_out[bem_rows.OUT_AP],
             bem_out[bem_rows.OUT_CX], bem_out[bem_rows.OUT_CY], bem_out[bem_rows.OUT_W], bem_out[bem_rows.OUT_CL],
@@ -279,149 +270,135 @@ def _row(i, t, x, f, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, da
     return status
 
 
+@njit(cache=True, inline="always")
+def _abm4(n, t, h, x_s, f_s, hist, kst, rows, bf, bm, bf_prev, bm_prev, ext, struct):
+    """ElastoDyn's ABM4 step from ``t_n`` (RK4 for ``n <= 2``): :func:`compiled_step.abm4_step`'s arithmetic on
+    the state ``x_s`` and its derivative ``f_s``; ``(x_n+1, status)`` (status 1 a singular mass matrix)."""
+    sc, bl, tw, kc, active = struct
+    for r in range(3, 0, -1):
+        hist[r] = hist[r - 1]
+    hist[0] = f_s
+    n_stages = 3 if n <= 2 else 1
+    x = np.empty(2 * NDOF)
+    for stg in range(n_stages):     # explicit loops over the state: numba compiles them faster than the
+        xx = np.empty(2 * NDOF)      # whole-array expressions, to the same numbers
+        if n <= 2:
+            frac = 0.5 if stg < 2 else 1.0
+            slope = f_s if stg == 0 else kst[stg - 1]
+            for i in range(2 * NDOF):
+                xx[i] = x_s[i] + frac * h * slope[i]
+            tt = t + frac * h
+        else:
+            for i in range(2 * NDOF):
+                xx[i] = x_s[i] + (h / 24.0) * (55.0 * hist[0, i] - 59.0 * hist[1, i] + 37.0 * hist[2, i]
+                                               - 9.0 * hist[3, i])
+            tt = t + h
+        pitch_s, bf_s, bm_s, ext_s = stage_inputs(tt, t, h, rows, bf, bm, bf_prev, bm_prev, ext)
+        qq, uu = xx[:NDOF].copy(), xx[NDOF:].copy()
+        kin_s = kinematics(qq, uu, pitch_s, sc, bl, tw)
+        mass, fv = assemble(qq, uu, kin_s, sc, bl, tw, kc, bf_s, bm_s, ext_s)
+        udot, status = solve(mass, fv, active)
+        if status != 0:
+            return x, 1
+        kst[stg, :NDOF] = xx[NDOF:]
+        kst[stg, NDOF:] = udot
+    if n <= 2:
+        for i in range(2 * NDOF):
+            x[i] = x_s[i] + (h / 6.0) * (f_s[i] + 2.0 * kst[0, i] + 2.0 * kst[1, i] + kst[2, i])
+    else:
+        for i in range(2 * NDOF):
+            x[i] = x_s[i] + (h / 24.0) * (9.0 * kst[0, i] + 19.0 * hist[0, i] - 5.0 * hist[1, i] + hist[2, i])
+    return x, 0
+
+
 @njit(cache=True)
 def run_chunk(n0, n1, n_steps, every, dt, st, has_aero, sp, motion, wind, rotor, ab, struct, outc, out_index,
               data, raw, times, init):
     """Steps ``n0 .. n1 - 1`` of the loop (module docstring; the last chunk ends with ``n1 = n_steps + 1``).
 
-    Compiled kernel: the whole per-step sequence in one call, and the structural kinematics, assembly, solve and
-    BEM kernels called from here alone (numba re-optimises every compiled function with all it calls, so each
-    heavy kernel under a helper would be compiled once more); the level is evaluated at two places (t = 0 with
-    ``init`` and after each step). ``st`` = (x, f, hist, servo_n, servo_next, bf, bm, bf_prev, bm_prev, ext,
-    servo_state, y_hist, row_count, chan, meas, hub_wind) is the loop's state, updated in place. With a DLL
-    (``sp[S_DLL]``) ``servo_next`` is the caller's (ServoDyn runs between the chunks, one step per chunk, ``n1 <=
-    n_steps``), every level (t = 0 with ``init``, then ``t_n+1``) leaves ServoDyn's measured inputs in ``chan``,
-    ``meas`` and ``hub_wind`` (:func:`_dll_level`) and writes its output row itself (so that a chunk need not
-    recompute the kinematics of its first state). Returns ``(status, n)``: 0 and ``n1``, or the failing status and
-    step (the state ``x`` then holds the failed step's result when there is one)."""
+    Compiled kernel: the whole per-step sequence in one call. numba re-optimises and re-emits every compiled
+    function with all it calls, and specialises a helper once per distinct argument layout, so the heavy
+    kernels sit at most one compiled level below here, each under one caller: the structural kinematics,
+    assembly and solve here and in the inlined :func:`_abm4`, the output channels here, AeroDyn's kernels
+    under :func:`_level_aero`. (The loop had the level at t = 0 and the level after a step as two copies, and
+    the channels under two helpers: 104 s of cold compilation against 87 s now, the same numbers bit for
+    bit.) ``st`` = (x, f, hist, servo_n,
+    servo_next, bf, bm, bf_prev, bm_prev, ext, servo_state, y_hist, row_count, chan, meas, hub_wind) is the
+    loop's state, updated in place. An iteration is a level at ``t_m`` (with ``init`` first the level at t = 0,
+    then after each step ``t_n -> t_n+1`` the level at ``t_n+1``): AeroDyn's loads, ElastoDyn's derivative, with
+    a DLL (``sp[S_DLL]``) ServoDyn's measured inputs into ``chan``, ``meas`` and ``hub_wind``, and at output
+    steps (``m % every == 0``) the output row. With a DLL ``servo_next`` is the caller's (ServoDyn runs between
+    the chunks, one step per chunk, ``n1 <= n_steps``). Returns ``(status, n)``: 0 and ``n1``, or the failing
+    status and step (the state ``x`` then holds the failed step's result when there is one)."""
     x_s, f_s, hist, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, count, chan, meas, hub_w = st
     dll = sp[S_DLL] != 0.0
     sc, bl, tw, kc, active = struct
-    base, grid, coef = rotor[5], rotor[6], rotor[7]
-    bem_out = ab[10]
     rows = np.empty((2, NB + 3))
     kst = np.empty((3, 2 * NDOF))
-    h = dt
-    if init or not dll:                        # with a DLL the last call's level wrote its row already
-        q, u = x_s[:NDOF].copy(), x_s[NDOF:].copy()
-        kin = kinematics(q, u, servo[:NB].copy(), sc, bl, tw)
-    if init:                                   # the level at t = 0
-        if has_aero:
-            ws, (ok, nodes, params, xe_all, ze_all) = _level_pre(0.0, q, u, servo[:NB].copy(), kin, motion, wind,
-                                                                 rotor, ab)
-            if ws != 0:
-                return ws, 0
-            if not ok:
-                return ST_AERO, 0
-            bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
-            if bs >= 0:
-                return ST_AERO, 0
-            _level_post(rotor, ab, xe_all, ze_all, bf, bm)
-        ext[lay.E_GEN], ext[lay.E_YAW], ext[lay.E_HAS_YAW] = servo[R_GEN], servo[R_YAW], 1.0
-        mass, fv = assemble(q, u, kin, sc, bl, tw, kc, bf, bm, ext)
-        udot, status = solve(mass, fv, active)
-        if status != 0:
-            return 1, 0
-        f_s[:NDOF] = x_s[NDOF:]
-        f_s[NDOF:] = udot
-        bf_prev[...] = bf
-        bm_prev[...] = bm
-        if dll:
-            ws = _dll_level(0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
-            ws = max(ws, _row(count[0], 0.0, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data,
-                              raw, times, chan, True))
-            count[0] += 1
-            if ws != 0:
-                return ws, 0
-    for n in range(n0, n1):
-        t = n * dt
-        if n % every == 0 and not dll:
-            ws = _row(count[0], t, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, out_index, data, raw,
-                      times, chan, False)
-            count[0] += 1
-            if ws != 0:
-                return ws, n
-        if n == n_steps:
-            return 0, n + 1
-        if not dll:
-            status = _servo_step(n, sp, sstate, yh, servo_next)
-            if status != 0:
-                return status, n + 1
-        rows[0] = servo
-        rows[1] = servo_next
-        # ElastoDyn's ABM4 (RK4 for n <= 2): compiled_step.abm4_step's arithmetic
-        for r in range(3, 0, -1):
-            hist[r] = hist[r - 1]
-        hist[0] = f_s
-        n_stages = 3 if n <= 2 else 1
-        for stg in range(n_stages):     # explicit loops over the state: numba compiles them faster than the
-            xx = np.empty(2 * NDOF)      # whole-array expressions, to the same numbers
-            if n <= 2:
-                frac = 0.5 if stg < 2 else 1.0
-                slope = f_s if stg == 0 else kst[stg - 1]
-                for i in range(2 * NDOF):
-                    xx[i] = x_s[i] + frac * h * slope[i]
-                tt = t + frac * h
-            else:
-                for i in range(2 * NDOF):
-                    xx[i] = x_s[i] + (h / 24.0) * (55.0 * hist[0, i] - 59.0 * hist[1, i] + 37.0 * hist[2, i]
-                                                   - 9.0 * hist[3, i])
-                tt = t + h
-            pitch_s, bf_s, bm_s, ext_s = stage_inputs(tt, t, dt, rows, bf, bm, bf_prev, bm_prev, ext)
-            qq, uu = xx[:NDOF].copy(), xx[NDOF:].copy()
-            kin_s = kinematics(qq, uu, pitch_s, sc, bl, tw)
-            mass, fv = assemble(qq, uu, kin_s, sc, bl, tw, kc, bf_s, bm_s, ext_s)
-            udot, status = solve(mass, fv, active)
+    n = n0
+    first = init                                # the level at t = 0 comes before any step
+    while first or n < n1:
+        if first:
+            m, t_level = 0, 0.0
+        else:
+            if n == n_steps:
+                return 0, n + 1
+            t = n * dt
+            if not dll:
+                status = _servo_step(n, sp, sstate, yh, servo_next)
+                if status != 0:
+                    return status, n + 1
+            rows[0] = servo
+            rows[1] = servo_next
+            x, status = _abm4(n, t, dt, x_s, f_s, hist, kst, rows, bf, bm, bf_prev, bm_prev, ext, struct)
             if status != 0:
                 return 1, n + 1
-            kst[stg, :NDOF] = xx[NDOF:]
-            kst[stg, NDOF:] = udot
-        x = np.empty(2 * NDOF)
-        if n <= 2:
-            for i in range(2 * NDOF):
-                x[i] = x_s[i] + (h / 6.0) * (f_s[i] + 2.0 * kst[0, i] + 2.0 * kst[1, i] + kst[2, i])
-        else:
-            for i in range(2 * NDOF):
-                x[i] = x_s[i] + (h / 24.0) * (9.0 * kst[0, i] + 19.0 * hist[0, i] - 5.0 * hist[1, i] + hist[2, i])
-        status = check_step(x)
-        if status != 0:
+            status = check_step(x)
             x_s[...] = x
-            return status, n + 1
-        bf_prev[...] = bf
-        bm_prev[...] = bm
-        servo[...] = servo_next
-        # the level at t_n+1
-        q, u = x[:NDOF].copy(), x[NDOF:].copy()
+            if status != 0:
+                return status, n + 1
+            bf_prev[...] = bf
+            bm_prev[...] = bm
+            servo[...] = servo_next
+            m, t_level = n + 1, t + dt
+        # the level at t_m
+        q, u = x_s[:NDOF].copy(), x_s[NDOF:].copy()
         pitch = servo[:NB].copy()
         kin = kinematics(q, u, pitch, sc, bl, tw)
         if has_aero:
-            ws, (ok, nodes, params, xe_all, ze_all) = _level_pre(t + dt, q, u, pitch, kin, motion, wind, rotor, ab)
-            if ws != 0 or not ok:
-                x_s[...] = x
-                return ws if ws != 0 else ST_AERO, n + 1
-            bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
-            if bs >= 0:
-                x_s[...] = x
-                return ST_AERO, n + 1
-            _level_post(rotor, ab, xe_all, ze_all, bf, bm)
+            status = _level_aero(t_level, q, u, pitch, kin, motion, wind, rotor, ab, bf, bm)
+            if status != 0:
+                return status, m
         ext[lay.E_GEN], ext[lay.E_YAW], ext[lay.E_HAS_YAW] = servo[R_GEN], servo[R_YAW], 1.0
         mass, fv = assemble(q, u, kin, sc, bl, tw, kc, bf, bm, ext)
         udot, status = solve(mass, fv, active)
-        x_s[...] = x
         if status != 0:
-            return 1, n + 1
-        f_s[:NDOF] = x[NDOF:]
+            return 1, m
+        f_s[:NDOF] = x_s[NDOF:]
         f_s[NDOF:] = udot
-        if dll:
-            ws = _dll_level(t + dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab, sp, chan, meas, hub_w)
-            if (n + 1) % every == 0:
-                ws = max(ws, _row(count[0], (n + 1) * dt, x_s, f_s, kin, servo, has_aero, bf, bm, outc, wind, ab,
-                                  out_index, data, raw, times, chan, True))
-                count[0] += 1
-            if ws != 0:
-                return ws, n + 1
-        yh[0] = yh[1]
-        yh[1, 0] = sp[S_GBR] * x[NDOF + I_GEAZ]
-        yh[1, 1] = x[I_YAW]
-        yh[1, 2] = x[NDOF + I_YAW]
+        if first:
+            bf_prev[...] = bf
+            bm_prev[...] = bm
+        row = m % every == 0
+        ws = 0
+        if dll or row:                          # ElastoDyn's channels at the level
+            structural_channels_kin(q, u, udot.copy(), pitch, kin, bf, bm, has_aero, outc[0], outc[1], outc[2],
+                                    chan)
+        if dll:                                 # ServoDyn's measured inputs and the hub wind
+            _dll_measure(x_s, servo, sp, chan, meas)
+            hub_w[:] = 0.0
+            if has_aero:
+                ws = _point_wind(t_level, wind, ab[4], hub_w)
+        if row:
+            ws = max(ws, _row(count[0], m * dt, servo, has_aero, wind, ab, out_index, chan, data, raw, times))
+            count[0] += 1
+        if ws != 0:
+            return ws, m
+        if not first:
+            yh[0] = yh[1]
+            yh[1, 0] = sp[S_GBR] * x_s[NDOF + I_GEAZ]
+            yh[1, 1] = x_s[I_YAW]
+            yh[1, 2] = x_s[NDOF + I_YAW]
+            n += 1
+        first = False
     return 0, n1
