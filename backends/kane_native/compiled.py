@@ -37,12 +37,14 @@ level to the Python path, which raises the error that names what failed.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 
 import numpy as np
 
 from backends.kane_native import fast_layout as lay
 from backends.kane_native.checks import check_state
+from backends.kane_native.cold_compile import ensure_compiled
 from backends.kane_native.compiled_loop import ST_AERO, ST_WIND, W_TURBSIM, run_chunk, servo_parameters
 from backends.kane_native.compiled_motion import node_motion
 from backends.kane_native.compiled_outputs import STRUCT_NAMES
@@ -235,6 +237,8 @@ def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop |
     args = (levels.has_aero, servo_parameters(mods.servo, mods.model.gbr, mods.model.params.azim_b1_up), motion, wind,
             rotor, levels.loop_buffers(), levels.struct, store.consts, store.out_index, store.data, store.raw,
             store._time)
+    ensure_compiled((0, 0, n_steps, every, dt, state, *args, True),   # on a terminal: one line before it compiles
+                    log=(lambda msg: print(msg, file=sys.stderr)) if sys.stderr.isatty() else None)
     if loop.uses_dll:
         _dll_steps(levels, loop, state, args, case, progress)
         store.n = int(state[12][0])

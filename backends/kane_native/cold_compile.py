@@ -1,0 +1,213 @@
+"""The first compilation of kane_native's fused loop (:func:`~backends.kane_native.compiled_loop.run_chunk`):
+split over two processes, and done by one process at a time.
+
+On an empty numba cache (a fresh clone, a new numba, an edited kernel) the first call of ``run_chunk`` compiles
+it with every kernel under it: about 80-110 s on one core of a 2-core machine, against about 1 s to load it
+from numba's cache afterwards. The kernels under ``run_chunk`` fall into two groups that do not call each
+other (:func:`structural_signatures`, :func:`aero_signatures`):
+
+* ElastoDyn's: the kinematics, the mass matrix and forcing and their solve (``fast_kinematics``,
+  ``fast_assembly``), the stage inputs and the step checks (``compiled_step``), the output channels
+  (``compiled_outputs``) and ServoDyn's simple laws and DLL measurements (``compiled_loop``);
+* AeroDyn's and InflowWind's: :func:`~backends.kane_native.compiled_loop._level_aero` (node motion, wind at the
+  nodes, BEM, load mapping) and the output row :func:`~backends.kane_native.compiled_loop._row`.
+
+:func:`ensure_compiled` compiles the first group in this process and the second in a child process
+(``python -m backends.kane_native.cold_compile SIGNATURES``) at the same time, each into numba's cache, and
+then ``run_chunk`` itself, whose compilation loads both groups from the cache instead of compiling them again.
+The signatures are numba types derived from the run's own arguments and from the compiled kernels' return types
+(so they are those ``run_chunk``'s typing asks for); the compiled code is the same as a serial compilation's.
+A lock file beside numba's cache makes concurrent first runs (pytest-xdist workers, a nightly matrix, two
+terminals) wait for the one that compiles and then load its result. Anything that goes wrong here (no second
+process, a signature that does not match) only costs time: ``run_chunk`` compiles what is not cached itself.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import types
+
+from backends.kane_native import compiled_loop as loop
+from backends.kane_native import compiled_outputs, compiled_step, fast_assembly, fast_kinematics
+from harness.spec.dofs import NB, NDOF
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: no lock, concurrent first runs each compile for themselves
+    fcntl = None  # type: ignore[assignment]
+
+__all__ = ["aero_signatures", "ensure_compiled", "is_cached", "structural_signatures"]
+
+#: The child process that compiles AeroDyn's group gets this long (s) before it is stopped.
+CHILD_TIMEOUT_S = 1800.0
+#: numba's type of a float64 vector (C order), the type of every ``.copy()`` of a state slice in run_chunk
+VEC = types.float64[::1]
+
+
+def _typeof(value: Any) -> types.Type:
+    return loop.run_chunk.typeof_pyval(value)
+
+
+def is_cached(dispatcher: Any, sig: tuple[types.Type, ...]) -> bool:
+    """Whether ``dispatcher`` has ``sig`` compiled in this process or in numba's cache (its index file lists
+    the signature for this source and this machine)."""
+    if tuple(sig) in dispatcher.overloads:
+        return True
+    cache = dispatcher._cache
+    try:
+        key = cache._index_key(tuple(sig), dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except (AttributeError, OSError, EOFError, pickle.UnpicklingError):
+        return False
+
+
+def _compile(dispatcher: Any, sig: tuple[types.Type, ...]) -> types.Type:
+    """Compile (or load from the cache) ``dispatcher`` for ``sig``; its return type."""
+    dispatcher.compile(tuple(sig))
+    return dispatcher.overloads[tuple(sig)].signature.return_type
+
+
+def chunk_args(args: tuple) -> dict[str, Any]:
+    """``run_chunk``'s arguments by name (its signature's order)."""
+    names = ("n0", "n1", "n_steps", "every", "dt", "st", "has_aero", "sp", "motion", "wind", "rotor", "ab", "struct",
+             "outc", "out_index", "data", "raw", "times", "init")
+    return dict(zip(names, args, strict=True))
+
+
+def structural_signatures(args: tuple, compile_: Callable[[Any, tuple], types.Type] = _compile
+                          ) -> types.Type:
+    """Compile ElastoDyn's group for ``run_chunk(*args)`` (each kernel with the argument types of its call sites
+    in ``run_chunk`` and ``_abm4``) with ``compile_``; returns the kinematics' type (``KinArrays``), which
+    AeroDyn's group needs."""
+    a = chunk_args(args)
+    x_s, _, _, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, _, chan, meas, _ = a["st"]
+    sc, bl, tw, kc, active = (_typeof(v) for v in a["struct"])
+    f64, i64, t_bf, t_ext = types.float64, types.int64, _typeof(bf), _typeof(ext)
+    kin = compile_(fast_kinematics.kinematics, (VEC, VEC, VEC, sc, bl, tw))
+    stage = compile_(compiled_step.stage_inputs, (f64, f64, f64, _typeof(np.empty((2, NB + 3))), t_bf,
+                                                  _typeof(bm), _typeof(bf_prev), _typeof(bm_prev), t_ext))
+    pitch_s, bf_s, bm_s, ext_s = stage.types
+    for p_t, b_t, m_t, e_t in ((VEC, t_bf, _typeof(bm), t_ext), (pitch_s, bf_s, bm_s, ext_s)):
+        if p_t != VEC:
+            compile_(fast_kinematics.kinematics, (VEC, VEC, p_t, sc, bl, tw))
+        mass, fv = compile_(fast_assembly.assemble, (VEC, VEC, kin, sc, bl, tw, kc, b_t, m_t, e_t)).types
+        compile_(fast_assembly.solve, (mass, fv, active))
+    compile_(compiled_step.check_step, (_typeof(np.empty(2 * NDOF)),))
+    outc = a["outc"]
+    compile_(compiled_outputs.structural_channels_kin, (VEC, VEC, VEC, VEC, kin, t_bf, _typeof(bm), types.boolean,
+                                                        *(_typeof(v) for v in outc[:3]), _typeof(chan)))
+    compile_(loop._servo_step, (i64, _typeof(a["sp"]), _typeof(sstate), _typeof(yh), _typeof(servo_next)))
+    compile_(loop._dll_measure, (_typeof(x_s), _typeof(servo), _typeof(a["sp"]), _typeof(chan), _typeof(meas)))
+    return kin
+
+
+def aero_signatures(args: tuple, kin: types.Type) -> list[tuple[str, tuple[types.Type, ...]]]:
+    """AeroDyn's group for ``run_chunk(*args)``: ``(kernel name in compiled_loop, argument types)`` of
+    ``_level_aero`` and ``_row`` (``kin`` the kinematics' type)."""
+    a = chunk_args(args)
+    st, f64 = a["st"], types.float64
+    bf, bm, servo, chan = st[5], st[6], st[3], st[13]
+    t = _typeof
+    consts = tuple(t(a[k]) for k in ("motion", "wind", "rotor", "ab"))
+    return [("_level_aero", (f64, VEC, VEC, VEC, kin, *consts, t(bf), t(bm))),
+            ("_row", (types.int64, f64, t(servo), types.boolean, consts[1], consts[3], t(a["out_index"]), t(chan),
+                      t(a["data"]), t(a["raw"]), t(a["times"])))]
+
+
+@contextlib.contextmanager
+def _compile_lock() -> Iterator[None]:
+    """An exclusive lock beside numba's cache of ``run_chunk`` (none without ``fcntl`` or a cache folder)."""
+    try:
+        folder = Path(loop.run_chunk._cache.cache_path)
+        folder.mkdir(parents=True, exist_ok=True)
+        handle = open(folder / "kanewt-run_chunk.lock", "a+b")  # noqa: SIM115 - held across the yield
+    except (AttributeError, OSError):
+        yield
+        return
+    with handle:
+        if fcntl is not None:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            if fcntl is not None:
+                fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _start_child(jobs: list[tuple[str, tuple[types.Type, ...]]]) -> tuple[subprocess.Popen, Path] | None:
+    """The child process compiling ``jobs`` (its signature file is removed by :func:`_finish_child`)."""
+    fd, name = tempfile.mkstemp(prefix="kanewt-compile-", suffix=".pkl")
+    path = Path(name)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(jobs, f)
+        root = str(Path(loop.__file__).resolve().parents[2])
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
+        proc = subprocess.Popen([sys.executable, "-m", "backends.kane_native.cold_compile", str(path)], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except (OSError, pickle.PicklingError, TypeError):
+        path.unlink(missing_ok=True)
+        return None
+    return proc, path
+
+
+def _finish_child(child: tuple[subprocess.Popen, Path] | None) -> None:
+    if child is None:
+        return
+    proc, path = child
+    try:
+        proc.wait(timeout=CHILD_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    finally:
+        path.unlink(missing_ok=True)
+
+
+def ensure_compiled(args: tuple, log: Callable[[str], None] | None = None) -> bool:
+    """Compile ``run_chunk`` for ``run_chunk(*args)`` unless this process or numba's cache has it (module
+    docstring); True when this call compiled it. ``log`` gets one line before a compilation starts."""
+    sig = tuple(_typeof(v) for v in args)
+    if is_cached(loop.run_chunk, sig):
+        return False
+    with _compile_lock():
+        if is_cached(loop.run_chunk, sig):      # another process compiled it while this one waited
+            return False
+        if log is not None:
+            log("kane_native: compiling the fused loop (first run on this numba cache; about a minute on two "
+                "cores, cached afterwards)")
+        struct = chunk_args(args)["struct"]
+        kin = _compile(fast_kinematics.kinematics, (VEC, VEC, VEC, *(_typeof(v) for v in struct[:3])))
+        child = _start_child(aero_signatures(args, kin))
+        try:
+            structural_signatures(args)
+        finally:
+            _finish_child(child)
+        loop.run_chunk.compile(sig)
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m backends.kane_native.cold_compile SIGNATURES``: compile the pickled jobs of
+    :func:`aero_signatures` into numba's cache."""
+    path = Path((sys.argv[1:] if argv is None else argv)[0])
+    with open(path, "rb") as f:
+        jobs = pickle.load(f)
+    for name, sig in jobs:
+        _compile(getattr(loop, name), sig)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
