@@ -95,7 +95,7 @@ class ReducedAero:
             hub_position=apex,
             shaft_axis=dcm[0],
             rotor_speed=float(omega @ dcm[0]),
-            root_frames=self.blade_frames(dcm, 1)[:, 0],
+            root_frames=frames[:, 0].copy(),
         )
 
     @staticmethod
@@ -107,8 +107,9 @@ class ReducedAero:
             ang = 2.0 * np.pi * k / 3.0
             i3 = np.cos(ang) * rz - np.sin(ang) * ry
             i1 = rx
-            i2 = np.cross(i3, i1)
-            out[k] = np.stack([i1, i2, i3])[None]
+            i2 = np.array([i3[1] * i1[2] - i3[2] * i1[1], i3[2] * i1[0] - i3[0] * i1[2],   # i3 x i1, the products
+                           i3[0] * i1[1] - i3[1] * i1[0]])                               # of np.cross, without
+            out[k, :, 0], out[k, :, 1], out[k, :, 2] = i1, i2, i3                      # its per-call overhead
         return out
 
     def __call__(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -116,7 +117,7 @@ class ReducedAero:
         call."""
         m = self.model
         state = self.rotor_state(q, u, t)
-        p_st, _, _ = m.blade_points(q, u, t, self.span_st, self.flap_st)
+        p_st, _, v_r = m.blade_points(q, u, t, self.span_st, self.flap_st)
         ker = self.kernel
         if ker is not None:
             status = ker.evaluate(state.pitch, state.hub_position, state.shaft_axis, state.rotor_speed, p_st, t,
@@ -125,19 +126,23 @@ class ReducedAero:
                 self.aero.evaluate(state, self.wind, self.warm, t=t)
                 raise SimulationError(f"reduced: the compiled aerodynamics failed at t = {t:.4f} s (status "
                                       f"{status}) where the numpy path did not")
-            return self.generalized_forces(q, u, t, ker.f_struct, ker.m_struct)
+            return self.generalized_forces(q, u, t, ker.f_struct, ker.m_struct, v_r)
         res = self.aero.evaluate(state, self.wind, self.warm, t=t)
         self.warm = res.warm
         self.last = res
         f_st, m_st = self.load_map(state.positions, res.force, res.moment, p_st)
-        return self.generalized_forces(q, u, t, f_st, m_st)
+        return self.generalized_forces(q, u, t, f_st, m_st, v_r)
 
     def generalized_forces(
-        self, q: np.ndarray, u: np.ndarray, t: float, f_st: np.ndarray, m_st: np.ndarray
+        self, q: np.ndarray, u: np.ndarray, t: float, f_st: np.ndarray, m_st: np.ndarray,
+        v_r: np.ndarray | None = None,
     ) -> np.ndarray:
         """``Q_r = sum_kn (F_kn . v_r(k, n) + M_kn . w_r) dR`` (5,) for loads per unit length ``f_st``,
-        ``m_st`` (3, BldNodes, 3) (N/m, N m/m, IEC) at the structural blade nodes."""
-        _, _, v_r = self.model.blade_points(q, u, t, self.span_st, self.flap_st)
+        ``m_st`` (3, BldNodes, 3) (N/m, N m/m, IEC) at the structural blade nodes; ``v_r`` (3, BldNodes, 5, 3)
+        the nodes' partial velocities at ``(q, u, t)`` when the caller has them (:meth:`ReducedModel.blade_points`,
+        evaluated here otherwise)."""
+        if v_r is None:
+            _, _, v_r = self.model.blade_points(q, u, t, self.span_st, self.flap_st)
         _, _, w_r, _ = self.model.rotor(q, u, t)
         return (np.einsum("knrx,knx->r", v_r, f_st) + w_r @ m_st.sum(axis=(0, 1))) * self.dr
 
