@@ -35,8 +35,8 @@ from backends.kane_native.compiled_step import angle_interp, check_step, equal_r
 from backends.kane_native.fast_assembly import assemble, solve
 from backends.kane_native.fast_kinematics import kinematics
 from harness.physics.aero import kernel as bem_rows
-from harness.physics.aero.kernel import bem_kernel
-from harness.physics.aero.rotor_kernel import rotor_finish, rotor_prepare
+from harness.physics.aero.rotor_kernel import OK as ROTOR_OK
+from harness.physics.aero.rotor_kernel import rotor_loads
 from harness.physics.controller import avrswap as sw
 from harness.physics.inflow._grid3d import STATUS_OK, grid3d_velocity
 from harness.physics.inflow.uniform_kernel import uniform_velocity
@@ -206,29 +206,21 @@ def _point_wind(t, wind, point, out) -> int:
 
 @njit(cache=True)
 def _level_aero(t, q, u, pitch, kin, motion, wind, rotor, ab, bf, bm) -> int:
-    """AeroDyn at the level into ElastoDyn's blade loads ``bf``, ``bm``: node motion, wind, BEM inputs
-    (``rotor_prepare``), the BEM (``bem_kernel``) and the loads (``rotor_finish``, ``to_elastodyn``). Returns 0,
-    the wind's status or ``ST_AERO`` (a node the BEM inputs or the BEM refused)."""
+    """AeroDyn at the level into ElastoDyn's blade loads ``bf``, ``bm``: node motion (``node_motion_kin``), wind,
+    and the rotor's loads (:func:`~harness.physics.aero.rotor_kernel.rotor_loads`: BEM inputs, BEM, load
+    mapping). Returns 0, the wind's status or ``ST_AERO`` (a node the BEM inputs or the BEM refused)."""
     pos, vel, frames, root, hub, xs, p_struct, inflow, warm_phi, warm_valid, bem_out, node_out, rotor_out, force, \
         moment, f_struct, m_struct = ab
     _, _, _, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat, arm_mat = motion
-    twist, curve, has_curve, chord, nodes_const, base, grid, coef, params_const, low_tsr_fade, rho, interp, \
-        lump, couple_w, near, gather, hub_lump = rotor
     omega = node_motion_kin(q, u, pitch, kin, hub_rad, span_mesh, phi_m, psi_m, dphi_m, dpsi_m, axred_m, w_mat,
                             arm_mat, pos, vel, frames, root, hub, xs, p_struct)
     ws = _wind_at(t, wind, pos, inflow)
     if ws != 0:
         return ws
-    ok, nodes, params, xe_all, ze_all = rotor_prepare(pos, vel, frames, root, pitch, hub, xs, omega, inflow,
-                                                       warm_phi, warm_valid, twist, curve, has_curve, nodes_const,
-                                                       params_const, low_tsr_fade, node_out, rotor_out)
-    if not ok:
+    status = rotor_loads(pos, vel, frames, root, pitch, hub, xs, omega, inflow, p_struct, warm_phi, warm_valid,
+                         *rotor, bem_out, node_out, rotor_out, force, moment, f_struct, m_struct)
+    if status != ROTOR_OK:
         return ST_AERO
-    bs, _ = bem_kernel(nodes, base, grid, coef, params, bem_out)
-    if bs >= 0:
-        return ST_AERO
-    rotor_finish(pos, root, hub, p_struct, warm_phi, warm_valid, chord, rho, interp, lump, couple_w, near, gather,
-                 hub_lump, xe_all, ze_all, bem_out, rotor_out, force, moment, f_struct, m_struct)
     to_elastodyn(f_struct, m_struct, bf, bm)
     return 0
 

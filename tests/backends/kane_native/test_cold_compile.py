@@ -96,7 +96,7 @@ def test_split_compilation_loads_the_aero_group_from_the_cache(tmp_path: Path) -
     assert "run_chunk" in first["compiled"]
     for name in ("kinematics", "assemble", "structural_channels_kin"):
         assert name in first["compiled"]
-    for name in ("_level_aero", "_row", "node_motion_kin", "bem_kernel", "rotor_prepare"):
+    for name in ("_level_aero", "_row", "node_motion_kin", "rotor_loads", "bem_kernel", "rotor_prepare"):
         assert name not in first["compiled"]
     assert first["samples"] == 101                   # 1 s at DT_Out = 0.01 s
     second = run("free_decay_parked", 1.0)          # another case, the same compiled signature
