@@ -1,4 +1,5 @@
-"""Atomic file writes: write to a temporary file in the target directory, then ``os.replace``.
+"""Atomic file writes (write to a temporary file in the target directory, then ``os.replace``) and exclusive
+file locks between processes.
 
 A reader never sees a half-written result: either the old file or the complete new one.
 """
@@ -12,7 +13,15 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-__all__ = ["atomic_write"]
+try:
+    import fcntl
+except ImportError:  # not POSIX: no advisory locks
+    fcntl = None  # type: ignore[assignment]
+
+__all__ = ["FILE_LOCKS", "atomic_write", "exclusive_lock"]
+
+#: Whether :func:`exclusive_lock` excludes other processes here (POSIX ``fcntl.flock``)
+FILE_LOCKS = fcntl is not None
 
 
 @contextlib.contextmanager
@@ -42,3 +51,19 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", encoding: str = 
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
         raise
+
+
+@contextlib.contextmanager
+def exclusive_lock(path: str | os.PathLike[str]) -> Iterator[None]:
+    """Hold an exclusive advisory lock (``flock``) on the file ``path``, created if missing, for the body: a
+    second process asking for the same lock waits until the first leaves. Without :data:`FILE_LOCKS` the body
+    runs unlocked."""
+    with open(path, "a+b") as handle:
+        if fcntl is None:
+            yield
+            return
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

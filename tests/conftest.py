@@ -17,12 +17,7 @@ from pathlib import Path
 
 import pytest
 
-try:
-    import fcntl
-except ImportError:  # not POSIX: no cross-process locks, each xdist worker simulates for itself
-    fcntl = None  # type: ignore[assignment]
-
-from harness.atomicio import atomic_write
+from harness.atomicio import FILE_LOCKS, atomic_write, exclusive_lock
 from harness.paths import SHARED_DIR
 from harness.results import Result
 from harness.run.inputs import case_inputs
@@ -103,17 +98,13 @@ def _shared_run(folder: Path, backend: str, case_name: str, tmax: float) -> Resu
     back (pickled: the same arrays bit for bit) by the others. A lock file per run makes a second worker wait
     for the first instead of repeating the simulation; an interrupted run leaves no result file."""
     path = folder / f"{backend}-{case_name}-{tmax!r}.pickle"
-    with open(path.with_suffix(".lock"), "a+b") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        try:
-            if path.is_file():
-                return pickle.loads(path.read_bytes())
-            result = _run_read_only(backend, case_name, tmax)
-            with atomic_write(path, "wb") as fh:
-                pickle.dump(result, fh, protocol=pickle.HIGHEST_PROTOCOL)
-            return result
-        finally:
-            fcntl.flock(lock, fcntl.LOCK_UN)
+    with exclusive_lock(path.with_suffix(".lock")):
+        if path.is_file():
+            return pickle.loads(path.read_bytes())
+        result = _run_read_only(backend, case_name, tmax)
+        with atomic_write(path, "wb") as fh:
+            pickle.dump(result, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        return result
 
 
 @functools.cache
@@ -131,8 +122,9 @@ def _simulation(backend: str, case_name: str, tmax: float, share: Path | None = 
 
 def xdist_shared_dir(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path | None:
     """A folder that every pytest-xdist worker of this test run sees (the parent of the workers' base
-    temporary folders), or None when the tests run in one process (or without ``fcntl`` locks)."""
-    if not os.environ.get("PYTEST_XDIST_WORKER") or fcntl is None:
+    temporary folders), or None when the tests run in one process (or without file locks: each worker then
+    simulates for itself)."""
+    if not os.environ.get("PYTEST_XDIST_WORKER") or not FILE_LOCKS:
         return None
     folder = tmp_path_factory.getbasetemp().parent / name
     folder.mkdir(exist_ok=True)

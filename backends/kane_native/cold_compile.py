@@ -4,7 +4,7 @@ split over two processes, and done by one process at a time.
 On an empty numba cache (a fresh clone, a new numba, an edited kernel) the first call of ``run_chunk`` compiles
 it with every kernel under it: about 80-110 s on one core of a 2-core machine, against about 1 s to load it
 from numba's cache afterwards. The kernels under ``run_chunk`` fall into two groups that do not call each
-other (:func:`structural_signatures`, :func:`aero_signatures`):
+other (:func:`compile_structural`, :func:`aero_signatures`):
 
 * ElastoDyn's: the kinematics, the mass matrix and forcing and their solve (``fast_kinematics``,
   ``fast_assembly``), the stage inputs and the step checks (``compiled_step``), the output channels
@@ -30,7 +30,7 @@ import pickle
 import subprocess
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -39,14 +39,10 @@ from numba import types
 
 from backends.kane_native import compiled_loop as loop
 from backends.kane_native import compiled_outputs, compiled_step, fast_assembly, fast_kinematics
+from harness.atomicio import exclusive_lock
 from harness.spec.dofs import NB, NDOF
 
-try:
-    import fcntl
-except ImportError:  # not POSIX: no lock, concurrent first runs each compile for themselves
-    fcntl = None  # type: ignore[assignment]
-
-__all__ = ["aero_signatures", "ensure_compiled", "is_cached", "structural_signatures"]
+__all__ = ["aero_signatures", "compile_kinematics", "compile_structural", "ensure_compiled", "is_cached"]
 
 #: The child process that compiles AeroDyn's group gets this long (s) before it is stopped.
 CHILD_TIMEOUT_S = 1800.0
@@ -84,31 +80,34 @@ def chunk_args(args: tuple) -> dict[str, Any]:
     return dict(zip(names, args, strict=True))
 
 
-def structural_signatures(args: tuple, compile_: Callable[[Any, tuple], types.Type] = _compile
-                          ) -> types.Type:
-    """Compile ElastoDyn's group for ``run_chunk(*args)`` (each kernel with the argument types of its call sites
-    in ``run_chunk`` and ``_abm4``) with ``compile_``; returns the kinematics' type (``KinArrays``), which
-    AeroDyn's group needs."""
+def compile_kinematics(args: tuple) -> types.Type:
+    """Compile the kinematics for ``run_chunk(*args)`` (the level's call); their type (``KinArrays``), which both
+    groups need."""
+    sc, bl, tw = (_typeof(v) for v in chunk_args(args)["struct"][:3])
+    return _compile(fast_kinematics.kinematics, (VEC, VEC, VEC, sc, bl, tw))
+
+
+def compile_structural(args: tuple, kin: types.Type) -> None:
+    """Compile the rest of ElastoDyn's group for ``run_chunk(*args)``, each kernel with the argument types of its
+    call sites in ``run_chunk`` and ``_abm4`` (``kin`` the kinematics' type, :func:`compile_kinematics`)."""
     a = chunk_args(args)
     x_s, _, _, servo, servo_next, bf, bm, bf_prev, bm_prev, ext, sstate, yh, _, chan, meas, _ = a["st"]
     sc, bl, tw, kc, active = (_typeof(v) for v in a["struct"])
     f64, i64, t_bf, t_ext = types.float64, types.int64, _typeof(bf), _typeof(ext)
-    kin = compile_(fast_kinematics.kinematics, (VEC, VEC, VEC, sc, bl, tw))
-    stage = compile_(compiled_step.stage_inputs, (f64, f64, f64, _typeof(np.empty((2, NB + 3))), t_bf,
+    stage = _compile(compiled_step.stage_inputs, (f64, f64, f64, _typeof(np.empty((2, NB + 3))), t_bf,
                                                   _typeof(bm), _typeof(bf_prev), _typeof(bm_prev), t_ext))
     pitch_s, bf_s, bm_s, ext_s = stage.types
     for p_t, b_t, m_t, e_t in ((VEC, t_bf, _typeof(bm), t_ext), (pitch_s, bf_s, bm_s, ext_s)):
         if p_t != VEC:
-            compile_(fast_kinematics.kinematics, (VEC, VEC, p_t, sc, bl, tw))
-        mass, fv = compile_(fast_assembly.assemble, (VEC, VEC, kin, sc, bl, tw, kc, b_t, m_t, e_t)).types
-        compile_(fast_assembly.solve, (mass, fv, active))
-    compile_(compiled_step.check_step, (_typeof(np.empty(2 * NDOF)),))
+            _compile(fast_kinematics.kinematics, (VEC, VEC, p_t, sc, bl, tw))
+        mass, fv = _compile(fast_assembly.assemble, (VEC, VEC, kin, sc, bl, tw, kc, b_t, m_t, e_t)).types
+        _compile(fast_assembly.solve, (mass, fv, active))
+    _compile(compiled_step.check_step, (_typeof(np.empty(2 * NDOF)),))
     outc = a["outc"]
-    compile_(compiled_outputs.structural_channels_kin, (VEC, VEC, VEC, VEC, kin, t_bf, _typeof(bm), types.boolean,
+    _compile(compiled_outputs.structural_channels_kin, (VEC, VEC, VEC, VEC, kin, t_bf, _typeof(bm), types.boolean,
                                                         *(_typeof(v) for v in outc[:3]), _typeof(chan)))
-    compile_(loop._servo_step, (i64, _typeof(a["sp"]), _typeof(sstate), _typeof(yh), _typeof(servo_next)))
-    compile_(loop._dll_measure, (_typeof(x_s), _typeof(servo), _typeof(a["sp"]), _typeof(chan), _typeof(meas)))
-    return kin
+    _compile(loop._servo_step, (i64, _typeof(a["sp"]), _typeof(sstate), _typeof(yh), _typeof(servo_next)))
+    _compile(loop._dll_measure, (_typeof(x_s), _typeof(servo), _typeof(a["sp"]), _typeof(chan), _typeof(meas)))
 
 
 def aero_signatures(args: tuple, kin: types.Type) -> list[tuple[str, tuple[types.Type, ...]]]:
@@ -124,24 +123,14 @@ def aero_signatures(args: tuple, kin: types.Type) -> list[tuple[str, tuple[types
                       t(a["data"]), t(a["raw"]), t(a["times"])))]
 
 
-@contextlib.contextmanager
-def _compile_lock() -> Iterator[None]:
-    """An exclusive lock beside numba's cache of ``run_chunk`` (none without ``fcntl`` or a cache folder)."""
+def _lock_path() -> Path | None:
+    """The lock file beside numba's cache of ``run_chunk`` (None without a cache folder)."""
     try:
         folder = Path(loop.run_chunk._cache.cache_path)
         folder.mkdir(parents=True, exist_ok=True)
-        handle = open(folder / "kanewt-run_chunk.lock", "a+b")  # noqa: SIM115 - held across the yield
     except (AttributeError, OSError):
-        yield
-        return
-    with handle:
-        if fcntl is not None:
-            fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            if fcntl is not None:
-                fcntl.flock(handle, fcntl.LOCK_UN)
+        return None
+    return folder / "kanewt-run_chunk.lock"
 
 
 def _start_child(jobs: list[tuple[str, tuple[types.Type, ...]]]) -> tuple[subprocess.Popen, Path] | None:
@@ -181,17 +170,17 @@ def ensure_compiled(args: tuple, log: Callable[[str], None] | None = None) -> bo
     sig = tuple(_typeof(v) for v in args)
     if is_cached(loop.run_chunk, sig):
         return False
-    with _compile_lock():
+    lock = _lock_path()      # without one (or without file locks) concurrent first runs each compile
+    with exclusive_lock(lock) if lock is not None else contextlib.nullcontext():
         if is_cached(loop.run_chunk, sig):      # another process compiled it while this one waited
             return False
         if log is not None:
             log("kane_native: compiling the fused loop (first run on this numba cache; about a minute on two "
                 "cores, cached afterwards)")
-        struct = chunk_args(args)["struct"]
-        kin = _compile(fast_kinematics.kinematics, (VEC, VEC, VEC, *(_typeof(v) for v in struct[:3])))
+        kin = compile_kinematics(args)
         child = _start_child(aero_signatures(args, kin))
         try:
-            structural_signatures(args)
+            compile_structural(args, kin)
         finally:
             _finish_child(child)
         loop.run_chunk.compile(sig)
