@@ -230,7 +230,7 @@ def _fused_loop(levels: CompiledLevels, store: RowStore, loop: SimpleServoLoop |
     (progress in between), or with a DLL one step per call and ServoDyn in between (:func:`_dll_steps`); returns 0,
     or the status of the step that failed (without a DLL; with one the error is raised)."""
     mods = levels.mods
-    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    dt, n_steps, every = case.sim.dt, case.n_steps, case.output_every
     history = np.zeros((2, 3)) if loop.uses_dll else np.array([loop._y[0], loop._y[0]])
     state = _loop_state(levels, x, servo, history)
     motion, wind, rotor = levels.loop_constants()
@@ -269,7 +269,7 @@ def _dll_steps(levels: CompiledLevels, loop: DllServoLoop, state: tuple, args: t
                progress: Callable[[float, float], None] | None) -> None:
     """The loop with a controller DLL: ServoDyn's step (one DLL call per ``DLL_DT``) on the measured inputs as
     vectors, then one structural step and level in :func:`run_chunk`; a failed step raises its error."""
-    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    dt, n_steps, every = case.sim.dt, case.n_steps, case.output_every
     report = max(1, int(round(1.0 / dt)))
     servo_next = state[4]
     status, _ = run_chunk(0, 0, n_steps, every, dt, state, *args, True)
@@ -309,7 +309,7 @@ def compiled_step_loop(mods, x0: np.ndarray, case: Case,  # noqa: ANN001 - Coupl
     unless ``fused`` is False; with a DLL ServoDyn runs between one-step chunks); otherwise, and to name the error
     of a failed step without a DLL, the per-step loop below runs with ServoDyn (and the wind field) in Python
     between the kernels."""
-    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    dt, n_steps, every = case.sim.dt, case.n_steps, case.output_every
     levels = CompiledLevels(mods)
     store = RowStore(mods, levels, n_steps // every + 1)
     x = np.ascontiguousarray(x0, dtype=float).copy()

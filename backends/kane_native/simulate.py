@@ -212,7 +212,7 @@ class CoupledModules:
 def _step_loop(mods: CoupledModules, x0: np.ndarray, case: Case, coupling: str,
                progress: Callable[[float, float], None] | None) -> tuple[list[float], list[dict[str, float]]]:
     """Run the case from ``x0``; the output times and rows every ``dt_out`` (module docstring)."""
-    dt, n_steps, every = case.sim.dt, case.n_steps, int(round(case.sim.dt_out / case.sim.dt))
+    dt, n_steps, every = case.sim.dt, case.n_steps, case.output_every
     stepper = ABM4(dt)
     x = x0.copy()
     q, u = x[:NDOF], x[NDOF:]
@@ -294,6 +294,6 @@ def simulate_adaptive(spec: TurbineSpec, case: Case, rtol: float = 1e-10, atol: 
                       ) -> tuple[np.ndarray, np.ndarray, KaneModel]:
     """Reference solution with DOP853 (no aero): returns output times, states (rows) and the model."""
     setup = build(spec, case)
-    t_eval = np.arange(case.n_steps // int(round(case.sim.dt_out / case.sim.dt)) + 1) * case.sim.dt_out
+    t_eval = np.arange(case.n_steps // case.output_every + 1) * case.sim.dt_out
     rhs = make_rhs(FastKane(setup.model), None)
     return t_eval, integrate_adaptive(rhs, setup.x0, t_eval, rtol=rtol, atol=atol), setup.model

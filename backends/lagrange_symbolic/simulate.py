@@ -127,7 +127,7 @@ def simulate_case(spec: TurbineSpec, case: Case, backend: str, default_method: s
             f[gen_row] -= abs(gbr) * torque(t, abs(gbr) * u[I_GEAZ] * RPM)
         return np.concatenate([x[n:], np.linalg.solve(m, f)])
 
-    every = int(round(case.sim.dt_out / case.sim.dt))
+    every = case.output_every
     states = integrate_fixed_step(rhs, np.concatenate([q0[act], u0[act]]), case.sim.dt, case.n_steps, every,
                                   method=opts["integrator"], after_step=_azimuth_wrap(dofs),
                                   progress=options.progress)

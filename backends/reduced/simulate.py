@@ -131,7 +131,7 @@ def simulate(
     aero = ReducedAero(model, spec, case) if case.aero_enabled else None
     x = initial_state(model, case)
     dt, tmax = case.sim.dt, case.sim.tmax
-    every = int(round(case.sim.dt_out / dt))
+    every = case.output_every
     stepper = ABM4(dt)
     rows: list[dict[str, float]] = []
     times: list[float] = []

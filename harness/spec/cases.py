@@ -135,6 +135,11 @@ class Case:
     def n_steps(self) -> int:
         return int(round(self.sim.tmax / self.sim.dt))
 
+    @property
+    def output_every(self) -> int:
+        """Time steps per output sample: ``DT_Out / DT``."""
+        return int(round(self.sim.dt_out / self.sim.dt))
+
 
 # (key, low, high) inclusive ranges; a range check names the key.
 _RANGES = {
