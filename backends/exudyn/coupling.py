@@ -92,8 +92,8 @@ class StepLoads:
     _kernel: Any = None
     _tables: Any = None
     _aero_rows: dict[float, np.ndarray] = field(default_factory=dict)
-    #: the structural nodes' aerodynamic loads per unit length as applied over a step: OpenFAST's linear
-    #: extrapolation to the step end of the values at the step starts
+    #: the aerodynamic loads on Exudyn's coordinates (the modal blades' generalized loads, the beam blades' nodal
+    #: loads) as applied over a step: OpenFAST's linear extrapolation to the step end of the step-start values
     aero_extrapolation: LinearExtrapolation = field(default_factory=LinearExtrapolation)
 
     @classmethod
