@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -74,7 +75,15 @@ def _imports(name: str, path: Path) -> set[str]:
     return found
 
 
-GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
+@functools.cache
+def graph() -> dict[str, set[str]]:
+    """Each module's kanewt imports; parsed on first use (by the one worker running the graph tests), not at
+    collection."""
+    return {name: _imports(name, path) for name, path in MODULES.items()}
+
+
+#: The tests that read :func:`graph` run on one xdist worker, so that only one parses the tree.
+GRAPH_TESTS = pytest.mark.xdist_group("architecture_import_graph")
 
 
 def _backend_of(module: str) -> str | None:
@@ -82,18 +91,21 @@ def _backend_of(module: str) -> str | None:
     return parts[1] if parts[0] == "backends" and len(parts) > 1 else None
 
 
+@GRAPH_TESTS
 def test_harness_never_imports_a_backend() -> None:
-    bad = sorted(f"{m} -> {t}" for m, ts in GRAPH.items() if m.startswith("harness") for t in ts
+    bad = sorted(f"{m} -> {t}" for m, ts in graph().items() if m.startswith("harness") for t in ts
                  if t.startswith("backends"))
     assert not bad, bad
 
 
+@GRAPH_TESTS
 def test_no_backend_imports_another_backend() -> None:
-    bad = sorted(f"{m} -> {t}" for m, ts in GRAPH.items() for t in ts
+    bad = sorted(f"{m} -> {t}" for m, ts in graph().items() for t in ts
                  if _backend_of(m) and _backend_of(t) and _backend_of(t) != _backend_of(m))
     assert not bad, bad
 
 
+@GRAPH_TESTS
 def test_no_import_cycles() -> None:
     """Tarjan's strongly connected components of the module graph; a package importing its own
     submodules (``__init__`` re-exports) is not a cycle unless a submodule imports the package back."""
@@ -104,7 +116,7 @@ def test_no_import_cycles() -> None:
     cycles: list[list[str]] = []
 
     def edges(m: str) -> list[str]:
-        return [t for t in GRAPH[m] if not (m.startswith(t + ".") and MODULES[t].name == "__init__.py")]
+        return [t for t in graph()[m] if not (m.startswith(t + ".") and MODULES[t].name == "__init__.py")]
 
     def visit(v: str) -> None:
         index[v] = low[v] = len(index)

@@ -39,8 +39,8 @@ def backends():
 '''
 
 
-def nightly_cmd(matrix: Path, store: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "harness.cli", "nightly", "--matrix", str(matrix), "--workers", "2",
+def nightly_cmd(matrix: Path, store: Path, *extra: str, workers: int = 2) -> list[str]:
+    return [sys.executable, "-m", "harness.cli", "nightly", "--matrix", str(matrix), "--workers", str(workers),
             "--store", str(store), *extra]
 
 
@@ -192,7 +192,8 @@ label = "good"
 override = { sim = { tmax = 2.0 } }
 """)
     store = tmp_path / "store"
-    run = subprocess.run(nightly_cmd(matrix, store, "--no-reports"), cwd=tmp_path, capture_output=True,
+    # one worker process: what is checked is how each failure is recorded, not the spread over workers
+    run = subprocess.run(nightly_cmd(matrix, store, "--no-reports", workers=1), cwd=tmp_path, capture_output=True,
                          text=True, timeout=300)
     assert run.returncode == 1, run.stdout + run.stderr
     recs = {r["label"]: r for r in records(store).values()}

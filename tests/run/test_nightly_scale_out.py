@@ -1,6 +1,11 @@
 """``kanewt nightly --scheduler tcp://...`` against a real Dask cluster: a ``dask scheduler`` and two ``dask worker``
 processes started from the venv's ``bin`` on 127.0.0.1 (not a LocalCluster), sharing the results store folder.
-The tasks run in the worker processes, every result is stored and complete, and a second run computes nothing."""
+The tasks run in the worker processes, every result is stored and complete, and a second run computes nothing.
+
+Nightly: the cluster's Python processes cost about 27 CPU-s (kernels already in numba's cache). The default
+run keeps the same path through a LocalCluster (tests/run/test_nightly.py: failed tasks recorded, only good
+results stored) and the planning of a partly stored matrix; what only this test adds is ``--scheduler`` (a
+``Client`` on an existing address)."""
 
 from __future__ import annotations
 
@@ -102,6 +107,7 @@ def dask_cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen]]]
             _stop(proc)
 
 
+@pytest.mark.nightly
 def test_nightly_on_a_scheduler_and_two_worker_processes(tmp_path: Path,
                                                         dask_cluster: tuple[str, list[subprocess.Popen]]) -> None:
     addr, workers = dask_cluster
