@@ -42,7 +42,7 @@ from harness.physics.aero.channels import ROTOR_UNITS as AERO_UNITS
 from harness.physics.aero.channels import aero_output_units as output_units
 from harness.physics.aero.from_spec import aero_centre_offsets, rotor_aero_from_spec, wind_from_case
 from harness.physics.aero.rotor import RotorAero, RotorResult, RotorState, WarmStart
-from harness.physics.aero.rotor_compiled import CompiledRotor
+from harness.physics.aero.rotor_compiled import CompiledRotor, aero_channels
 from harness.physics.aero.rotor_kernel import OK
 from harness.physics.inflow import INFLOW_UNITS, WindField, inflow_channels
 from harness.physics.mapping import LineToPointMap, line2_interpolation_matrix
@@ -68,17 +68,26 @@ class ReducedAero:
         self.flap_ad = w @ np.concatenate([[0.0], bp.phi[0], [bp.phi_tip[0]]])
         self.span_st = bp.r_nodes
         self.flap_st = bp.phi[0]
+        self.n_ad = self.span_ad.size
+        self.span_all = np.concatenate([self.span_ad, self.span_st])  # both span sets in one evaluation
+        self.flap_all = np.concatenate([self.flap_ad, self.flap_st])
         self.dr = bp.dr
         self.offsets = aero_centre_offsets(spec)
         self.load_map = LineToPointMap(self.span_ad, bp.r_nodes, np.full(bp.r_nodes.size, bp.dr), self.offsets)
         self.warm: WarmStart | None = None
         self.last: RotorResult | None = None
         self.kernel = CompiledRotor(self.aero, self.wind, self.load_map, bp.r_nodes.size) if compiled else None
+        self.recorded: list = []   # raw rows (compiled) or channel dicts (numpy path) of :meth:`record`
 
-    def rotor_state(self, q: np.ndarray, u: np.ndarray, t: float) -> RotorState:
+    def rotor_state(
+        self, q: np.ndarray, u: np.ndarray, t: float, points: tuple[np.ndarray, np.ndarray] | None = None,
+        rotor: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
+    ) -> RotorState:
+        """AeroDyn's node motion at ``(q, u, t)``; ``points`` (positions, velocities at AeroDyn's spans,
+        :meth:`ReducedModel.blade_points`) and ``rotor`` (:meth:`ReducedModel.rotor`) when the caller has them."""
         m = self.model
-        pos, vel, _ = m.blade_points(q, u, t, self.span_ad, self.flap_ad)
-        dcm, omega, _, apex = m.rotor(q, u, t)
+        pos, vel = points if points is not None else m.blade_points(q, u, t, self.span_ad, self.flap_ad)[:2]
+        dcm, omega, _, apex = rotor if rotor is not None else m.rotor(q, u, t)
         frames = self.blade_frames(dcm, pos.shape[1])
         if self.offsets.any():
             cp, sp = np.cos(self.pitch)[:, None, None], np.sin(self.pitch)[:, None, None]
@@ -116,8 +125,11 @@ class ReducedAero:
         """Generalized aerodynamic forces (5,) at ``(t, q, u)``; the BEM is warm-started from the last
         call."""
         m = self.model
-        state = self.rotor_state(q, u, t)
-        p_st, _, v_r = m.blade_points(q, u, t, self.span_st, self.flap_st)
+        pos, vel, part = m.blade_points(q, u, t, self.span_all, self.flap_all)
+        na = self.n_ad
+        rotor = m.rotor(q, u, t)
+        state = self.rotor_state(q, u, t, (pos[:, :na], vel[:, :na]), rotor)
+        p_st, v_r, w_r = pos[:, na:], part[:, na:], rotor[2]
         ker = self.kernel
         if ker is not None:
             status = ker.evaluate(state.pitch, state.hub_position, state.shaft_axis, state.rotor_speed, p_st, t,
@@ -126,24 +138,26 @@ class ReducedAero:
                 self.aero.evaluate(state, self.wind, self.warm, t=t)
                 raise SimulationError(f"reduced: the compiled aerodynamics failed at t = {t:.4f} s (status "
                                       f"{status}) where the numpy path did not")
-            return self.generalized_forces(q, u, t, ker.f_struct, ker.m_struct, v_r)
+            return self.generalized_forces(q, u, t, ker.f_struct, ker.m_struct, v_r, w_r)
         res = self.aero.evaluate(state, self.wind, self.warm, t=t)
         self.warm = res.warm
         self.last = res
         f_st, m_st = self.load_map(state.positions, res.force, res.moment, p_st)
-        return self.generalized_forces(q, u, t, f_st, m_st, v_r)
+        return self.generalized_forces(q, u, t, f_st, m_st, v_r, w_r)
 
     def generalized_forces(
         self, q: np.ndarray, u: np.ndarray, t: float, f_st: np.ndarray, m_st: np.ndarray,
-        v_r: np.ndarray | None = None,
+        v_r: np.ndarray | None = None, w_r: np.ndarray | None = None,
     ) -> np.ndarray:
         """``Q_r = sum_kn (F_kn . v_r(k, n) + M_kn . w_r) dR`` (5,) for loads per unit length ``f_st``,
         ``m_st`` (3, BldNodes, 3) (N/m, N m/m, IEC) at the structural blade nodes; ``v_r`` (3, BldNodes, 5, 3)
         the nodes' partial velocities at ``(q, u, t)`` when the caller has them (:meth:`ReducedModel.blade_points`,
-        evaluated here otherwise)."""
+        evaluated here otherwise) and ``w_r`` (5, 3) the rotor's partial angular velocities likewise
+        (:meth:`ReducedModel.rotor`)."""
         if v_r is None:
             _, _, v_r = self.model.blade_points(q, u, t, self.span_st, self.flap_st)
-        _, _, w_r, _ = self.model.rotor(q, u, t)
+        if w_r is None:
+            _, _, w_r, _ = self.model.rotor(q, u, t)
         return (np.einsum("knrx,knx->r", v_r, f_st) + w_r @ m_st.sum(axis=(0, 1))) * self.dr
 
     def outputs(self, t: float) -> dict[str, float]:
@@ -159,6 +173,20 @@ class ReducedAero:
         out.update({k: v for k, v in res.node_channels((0,)).items() if k in units})
         out.update(inflow_channels(self.wind, t))
         return out
+
+    def record(self, t: float) -> None:
+        """Keep the output row of the last evaluation at ``t`` for :meth:`output_table` (the compiled path keeps
+        the raw row, :meth:`~harness.physics.aero.rotor_compiled.CompiledRotor.raw_row`, and turns all rows
+        into channels at once at the end)."""
+        self.recorded.append(self.kernel.raw_row() if self.kernel is not None else self.outputs(t))
+
+    def output_table(self, times: np.ndarray) -> dict[str, np.ndarray]:
+        """The channels of :meth:`outputs` of every :meth:`record`-ed evaluation, at ``times`` (s), as columns in
+        :meth:`outputs`' order (the same numbers: the channel equations act row by row)."""
+        if self.kernel is None:
+            return {k: np.array([r[k] for r in self.recorded]) for k in self.recorded[0]}
+        ch = aero_channels(self.aero, self.wind, np.array(self.recorded), np.asarray(times, dtype=float))
+        return {k: ch[k] for k in _channel_order(ch, output_units(len(self.aero.out_nodes)))}
 
     @property
     def units(self) -> dict[str, str]:

@@ -114,6 +114,14 @@ class ReducedModel:
             tower_rotation=tower_rotation,
         )
 
+    def __post_init__(self) -> None:
+        eq = equations(self.tower_rotation)
+        self._p_list = self.p.tolist()  # Python floats: the generated arithmetic without numpy-scalar overhead
+        self._full = self.active.size == NDOF
+        varying = eq.mass_sym.free_symbols & {*eq.q, eq.t}
+        # the literature model's mass matrix depends on neither q nor t: evaluated once (the same numbers)
+        self._mass_active = None if varying else self._active_block(self.mass(np.zeros(NDOF), 0.0))
+
     @property
     def eq(self):
         return equations(self.tower_rotation)
@@ -121,6 +129,9 @@ class ReducedModel:
     @property
     def dofs(self) -> list[str]:
         return [DOF_NAMES[k] for k in self.active]
+
+    def _active_block(self, m: np.ndarray) -> np.ndarray:
+        return m if self._full else m[np.ix_(self.active, self.active)]
 
     def mass(self, q: np.ndarray, t: float) -> np.ndarray:
         """``M(q, t)`` (5 x 5), all DOFs."""
@@ -134,24 +145,37 @@ class ReducedModel:
     def accelerations(
         self, q: np.ndarray, u: np.ndarray, t: float, qa: np.ndarray | None = None
     ) -> np.ndarray:
-        """``du/dt`` (5,): the active block of ``M du/dt = f`` solved, zero for disabled DOFs."""
+        """``du/dt`` (5,): the active block of ``M du/dt = f`` solved, zero for disabled DOFs. The generated
+        functions get Python floats (IEEE double arithmetic as with numpy scalars, the same numbers)."""
         a = self.active
         out = np.zeros(NDOF)
         if a.size:
-            m = self.mass(q, t)
-            f = self.forcing(q, u, t, qa)
-            out[a] = np.linalg.solve(m[np.ix_(a, a)], f[a])
+            eq = self.eq
+            ql, ul, tf = q.tolist(), u.tolist(), float(t)
+            qal = [0.0] * NDOF if qa is None else qa.tolist()
+            m = self._mass_active
+            if m is None:
+                m = self._active_block(np.asarray(eq.mass(ql, tf, self._p_list), dtype=float))
+            f = np.asarray(eq.forcing(ql, ul, tf, self._p_list, qal), dtype=float).reshape(NDOF)
+            if self._full:
+                out[:] = np.linalg.solve(m, f)
+            else:
+                out[a] = np.linalg.solve(m, f[a])
         return out
 
     def blade_points(
         self, q: np.ndarray, u: np.ndarray, t: float, span: np.ndarray, flap: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions ``(3, N, 3)``, velocities ``(3, N, 3)`` and partial velocities ``(3, N, 5, 3)`` (IEC, m
-        and m/s) of the points at spans ``span`` (N,) with flap values ``flap`` (N,) on the three blades."""
+        and m/s) of the points at spans ``span`` (N,) with flap values ``flap`` (N,) on the three blades.
+        The generated expressions act element by element on ``span`` and ``flap``, so one call on several
+        concatenated span sets gives each set's numbers exactly (what :class:`backends.reduced.coupling.
+        ReducedAero` does with AeroDyn's and the structural spans)."""
         nn = np.asarray(span).size
         vals = np.empty((NB, 21, nn))
+        ql, ul, tf = q.tolist(), u.tolist(), float(t)
         for k, fn in enumerate(self.eq.points):
-            for i, v in enumerate(fn(q, u, t, self.p, span, flap)):
+            for i, v in enumerate(fn(ql, ul, tf, self._p_list, span, flap)):
                 vals[k, i] = v
         vals = np.swapaxes(vals, 1, 2)  # (3, N, 21)
         pos = vals[..., 0:3]

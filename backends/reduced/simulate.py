@@ -81,21 +81,28 @@ def initial_state(model: ReducedModel, case: Case) -> np.ndarray:
     return np.concatenate([q, np.zeros(NDOF)])
 
 
-def structural_outputs(model: ReducedModel, t: float, q: np.ndarray, u: np.ndarray) -> dict[str, float]:
+def structural_outputs(
+    model: ReducedModel, t: np.ndarray, q: np.ndarray, u: np.ndarray, pitch: np.ndarray
+) -> dict[str, np.ndarray]:
+    """The structural channels (module docstring) at the output times ``t`` (n,) s from the states ``q``, ``u``
+    (n, 5) and the blade pitch ``pitch`` (n, 3) rad, in the output order."""
     bp, tp = model.params.blade, model.params.tower
-    out: dict[str, float] = {}
-    az = (model.psi0 + model.omega * t) % (2.0 * np.pi)
-    out["Azimuth"] = float(np.rad2deg(az))
-    out["RotSpeed"] = out["LSSTipVxa"] = float(model.omega * RPM)
-    out["NacYaw"] = 0.0
+    n = np.asarray(t).size
+    out: dict[str, np.ndarray] = {}
+    az = (model.psi0 + model.omega * np.asarray(t, dtype=float)) % (2.0 * np.pi)
+    out["Azimuth"] = np.rad2deg(az)
+    out["RotSpeed"] = np.full(n, float(model.omega * RPM))
+    out["LSSTipVxa"] = out["RotSpeed"].copy()
+    out["NacYaw"] = np.zeros(n)
     for k in range(NB):
-        out[f"OoPDefl{k + 1}"] = float(bp.phi_tip[0] * q[I_B1F1 + k])
-        out[f"IPDefl{k + 1}"] = 0.0
-    out["TTDspFA"] = float(tp.phi_fa_top[0] * q[I_TFA1])
-    out["TTDspSS"] = float(-tp.phi_ss_top[0] * q[I_TSS1])
-    for n, d in enumerate(DOF_NAMES):
-        out[f"Q_{d}"] = float(q[n])
-        out[f"QD_{d}"] = float(u[n])
+        out[f"OoPDefl{k + 1}"] = bp.phi_tip[0] * q[:, I_B1F1 + k]
+        out[f"IPDefl{k + 1}"] = np.zeros(n)
+    out["TTDspFA"] = tp.phi_fa_top[0] * q[:, I_TFA1]
+    out["TTDspSS"] = -tp.phi_ss_top[0] * q[:, I_TSS1]
+    for i, d in enumerate(DOF_NAMES):
+        out[f"Q_{d}"] = q[:, i].copy()
+        out[f"QD_{d}"] = u[:, i].copy()
+    out.update({f"BldPitch{k + 1}": np.rad2deg(pitch[:, k]) for k in range(NB)})
     return out
 
 
@@ -133,7 +140,8 @@ def simulate(
     dt, tmax = case.sim.dt, case.sim.tmax
     every = case.output_every
     stepper = ABM4(dt)
-    rows: list[dict[str, float]] = []
+    states: list[np.ndarray] = []   # the state and the pitch at every output time
+    pitches: list[np.ndarray] = []
     times: list[float] = []
     zero = np.zeros(NDOF)
     previous: np.ndarray | None = None
@@ -146,12 +154,11 @@ def simulate(
         qa = aero(t, q, u) if aero is not None else zero
         xdot = np.concatenate([u, model.accelerations(q, u, t, qa)])
         if n % every == 0:
-            row = structural_outputs(model, t, q, u)
-            row.update({f"BldPitch{k + 1}": float(np.rad2deg(theta[k])) for k in range(NB)})
-            if aero is not None:
-                row.update(aero.outputs(t))
-            rows.append(row)
+            states.append(x)
+            pitches.append(np.array(theta, dtype=float))
             times.append(t)
+            if aero is not None:
+                aero.record(t)
             if progress is not None:
                 progress(t, tmax)
         if n == case.n_steps:
@@ -167,9 +174,11 @@ def simulate(
         previous = qa
         x = stepper.step(n, t, x, xdot, rhs)
         _check(x, n + 1, t + dt)
-    names = list(rows[0])
+    xs = np.array(states)
+    channels = structural_outputs(model, np.array(times), xs[:, :NDOF], xs[:, NDOF:], np.array(pitches))
+    if aero is not None:
+        channels.update(aero.output_table(np.array(times)))
     units = {**STRUCT_UNITS, **(aero.units if aero is not None else {})}
-    data = np.array([[r[nm] for nm in names] for r in rows])
     ignored = [k for k in ("IPDefl",) if getattr(case.initial, k) != 0.0]
     meta = {
         "integrator": f"ABM4 dt={dt}",
@@ -183,8 +192,8 @@ def simulate(
     }
     return Result(
         np.array(times),
-        {nm: data[:, k] for k, nm in enumerate(names)},
-        {nm: units.get(nm, "(-)") for nm in names},
+        channels,
+        {nm: units.get(nm, "(-)") for nm in channels},
         meta,
     )
 
