@@ -188,7 +188,7 @@ class ReducedModel:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Rotor frame (rows ``R.x, R.y, R.z``), angular velocity (3,), partial angular velocities (5, 3) and
         apex position (3,), IEC components."""
-        dcm, om, wp, apex = self.eq.rotor(q, u, t, self.p)
+        dcm, om, wp, apex = self.eq.rotor(q.tolist(), u.tolist(), float(t), self._p_list)
         return (
             np.asarray(dcm, dtype=float),
             np.asarray(om, dtype=float).reshape(3),
