@@ -321,13 +321,17 @@ def test_linear_model_is_the_linearized_equations() -> None:
 def test_compiled_aero_equals_numpy_path(params) -> None:
     """The shared compiled kernels (CompiledRotor: wind, BEM, load mapping) give the numpy path's generalized
     forces to 1e-10 relative and its output channels (same names, same order) to 1e-10 relative, over three
-    successive warm-started evaluations of a deflected, moving state."""
+    successive warm-started evaluations of a deflected, moving state; on both paths the channels of the recorded
+    evaluations turned into columns at once (``record`` / ``output_table``, as the simulation does) are exactly
+    the channels of each evaluation (same names, same order, bit-identical numbers)."""
     spec, case = default_spec(), get_case("rated_steady")
     model = ReducedModel.from_case(params, case)
     fast, slow = ReducedAero(model, spec, case), ReducedAero(model, spec, case, compiled=False)
     assert fast.kernel is not None and slow.kernel is None
     rng = np.random.default_rng(5)
     q, u = np.zeros(NDOF), np.zeros(NDOF)
+    rows_f: list[dict[str, float]] = []
+    rows_s: list[dict[str, float]] = []
     for n in range(3):
         t = 0.005 * n
         q = q + rng.normal(size=NDOF) * 0.05
@@ -339,3 +343,13 @@ def test_compiled_aero_equals_numpy_path(params) -> None:
         assert list(out_f) == list(out_s)
         for name, want in out_s.items():
             assert out_f[name] == pytest.approx(want, rel=1e-10, abs=1e-12), name
+        fast.record(t)
+        slow.record(t)
+        rows_f.append(out_f)
+        rows_s.append(out_s)
+    times = 0.005 * np.arange(3)
+    for aero, rows in ((fast, rows_f), (slow, rows_s)):
+        table = aero.output_table(times)
+        assert list(table) == list(rows[0])
+        for name, col in table.items():
+            assert np.array_equal(col, [r[name] for r in rows]), name
