@@ -107,6 +107,9 @@ def structural_outputs(
 
 
 def _check(x: np.ndarray, n: int, t: float) -> None:
+    """Raise when the state is non-finite or a deflection exceeds 100 m."""
+    if np.abs(x).max() <= 100.0:   # every entry finite and at most 100 (NaN fails the comparison): nothing to say
+        return
     name = first_nonfinite_channel(x, DOF_NAMES)
     if name is not None:
         raise SimulationError(

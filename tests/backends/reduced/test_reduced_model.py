@@ -18,7 +18,8 @@ import pytest
 from backends.reduced.coupling import ReducedAero
 from backends.reduced.derive import NDOF, equations
 from backends.reduced.model import ReducedModel
-from harness.errors import CaseError
+from backends.reduced.simulate import _check
+from harness.errors import CaseError, SimulationError
 from harness.physics.structure import turbine_parameters
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
@@ -353,3 +354,20 @@ def test_compiled_aero_equals_numpy_path(params) -> None:
         assert list(table) == list(rows[0])
         for name, col in table.items():
             assert np.array_equal(col, [r[name] for r in rows]), name
+
+
+def test_state_check_names_nonfinite_channel_and_large_deflection() -> None:
+    """The step check of the simulation: a finite state within 100 m passes, also with a rate above 100 m/s (only
+    deflections are bounded); a NaN names its channel (QD_ for a rate); a 150 m deflection is refused."""
+    x = np.zeros(2 * NDOF)
+    x[:NDOF] = 99.0
+    x[NDOF:] = 1e3
+    _check(x, 1, 0.005)
+    bad = x.copy()
+    bad[NDOF + 2] = np.nan
+    with pytest.raises(SimulationError, match=r"non-finite \(QD_B1F1\)"):
+        _check(bad, 1, 0.005)
+    bad = x.copy()
+    bad[1] = -150.0
+    with pytest.raises(SimulationError, match="deflections exceed 100 m"):
+        _check(bad, 1, 0.005)
