@@ -18,7 +18,8 @@ import pytest
 from backends.reduced.coupling import ReducedAero
 from backends.reduced.derive import NDOF, equations
 from backends.reduced.model import ReducedModel
-from harness.errors import CaseError
+from backends.reduced.simulate import _check
+from harness.errors import CaseError, SimulationError
 from harness.physics.structure import turbine_parameters
 from harness.run.registry import SimOptions, get_backend
 from harness.spec import default_spec
@@ -321,13 +322,17 @@ def test_linear_model_is_the_linearized_equations() -> None:
 def test_compiled_aero_equals_numpy_path(params) -> None:
     """The shared compiled kernels (CompiledRotor: wind, BEM, load mapping) give the numpy path's generalized
     forces to 1e-10 relative and its output channels (same names, same order) to 1e-10 relative, over three
-    successive warm-started evaluations of a deflected, moving state."""
+    successive warm-started evaluations of a deflected, moving state; on both paths the channels of the recorded
+    evaluations turned into columns at once (``record`` / ``output_table``, as the simulation does) are exactly
+    the channels of each evaluation (same names, same order, bit-identical numbers)."""
     spec, case = default_spec(), get_case("rated_steady")
     model = ReducedModel.from_case(params, case)
     fast, slow = ReducedAero(model, spec, case), ReducedAero(model, spec, case, compiled=False)
     assert fast.kernel is not None and slow.kernel is None
     rng = np.random.default_rng(5)
     q, u = np.zeros(NDOF), np.zeros(NDOF)
+    rows_f: list[dict[str, float]] = []
+    rows_s: list[dict[str, float]] = []
     for n in range(3):
         t = 0.005 * n
         q = q + rng.normal(size=NDOF) * 0.05
@@ -339,3 +344,30 @@ def test_compiled_aero_equals_numpy_path(params) -> None:
         assert list(out_f) == list(out_s)
         for name, want in out_s.items():
             assert out_f[name] == pytest.approx(want, rel=1e-10, abs=1e-12), name
+        fast.record(t)
+        slow.record(t)
+        rows_f.append(out_f)
+        rows_s.append(out_s)
+    times = 0.005 * np.arange(3)
+    for aero, rows in ((fast, rows_f), (slow, rows_s)):
+        table = aero.output_table(times)
+        assert list(table) == list(rows[0])
+        for name, col in table.items():
+            assert np.array_equal(col, [r[name] for r in rows]), name
+
+
+def test_state_check_names_nonfinite_channel_and_large_deflection() -> None:
+    """The step check of the simulation: a finite state within 100 m passes, also with a rate above 100 m/s (only
+    deflections are bounded); a NaN names its channel (QD_ for a rate); a 150 m deflection is refused."""
+    x = np.zeros(2 * NDOF)
+    x[:NDOF] = 99.0
+    x[NDOF:] = 1e3
+    _check(x, 1, 0.005)
+    bad = x.copy()
+    bad[NDOF + 2] = np.nan
+    with pytest.raises(SimulationError, match=r"non-finite \(QD_B1F1\)"):
+        _check(bad, 1, 0.005)
+    bad = x.copy()
+    bad[1] = -150.0
+    with pytest.raises(SimulationError, match="deflections exceed 100 m"):
+        _check(bad, 1, 0.005)
