@@ -65,13 +65,26 @@ def reduce(m: Sequence[Sequence[Any]], f: Sequence[Any], count_raw: bool = True)
 
 
 class _ToCasadi:
-    """Translate symengine trees into casadi SX with a memo (one SX node per distinct subtree)."""
+    """Translate symengine trees into casadi SX with a memo (one SX node per distinct subtree).
+
+    Two passes, so that casadi is called once per (DAG level, operation) instead of once per node (the
+    Python-to-casadi call overhead dominated the translation): :meth:`node` records each distinct subtree as
+    an operation on earlier nodes, :meth:`values` evaluates the recorded operations level by level as
+    elementwise operations on column vectors. Each node becomes the same scalar casadi operation, on the same
+    operands in the same order, as a node-by-node translation would make (``a + b``, ``a * b``, ``1.0 / b``,
+    ``b ** k``, ``sqrt``, ``sin``, ``cos``; an n-ary sum or product folded left to right), so the SX
+    expressions, hence the numbers, are those of the node-by-node translation. Operations on numbers only
+    are done at once in Python floats, as the node-by-node translation did."""
 
     def __init__(self, env: dict[Any, Any]) -> None:
         self.env = env
-        self.memo: dict[Any, Any] = {}
+        self.memo: dict[Any, int] = {}
+        self.value: list[Any] = []            # per node: SX or float once known, None while pending
+        self.op: list[tuple[str, tuple[int, ...], Any] | None] = []
+        self.level: list[int] = []
 
-    def __call__(self, e: Any) -> Any:
+    def __call__(self, e: Any) -> int:
+        """The node of ``e`` (translated on demand by :meth:`values`)."""
         hit = self.memo.get(e)
         if hit is not None:
             return hit
@@ -79,52 +92,109 @@ class _ToCasadi:
         self.memo[e] = out
         return out
 
-    def _convert(self, e: Any) -> Any:
+    def bind(self, sym: Any, node: int) -> None:
+        """Let the symbol ``sym`` stand for ``node`` (a cse replacement)."""
+        self.memo[sym] = node
+
+    def _leaf(self, value: Any) -> int:
+        self.value.append(value)
+        self.op.append(None)
+        self.level.append(0)
+        return len(self.value) - 1
+
+    def _apply(self, kind: str, args: tuple[int, ...], param: Any = None) -> int:
+        vals = [self.value[a] for a in args]
+        if all(v is not None and not isinstance(v, ca.SX) for v in vals):
+            return self._leaf(_scalar_op(kind, vals, param))   # numbers only: done now, in Python
+        self.value.append(None)
+        self.op.append((kind, args, param))
+        self.level.append(1 + max(self.level[a] for a in args))
+        return len(self.value) - 1
+
+    def _fold(self, kind: str, args: Sequence[Any]) -> int:
+        nodes = [self(a) for a in args]
+        out = nodes[0]
+        for a in nodes[1:]:
+            out = self._apply(kind, (out, a))
+        return out
+
+    def _convert(self, e: Any) -> int:
         if e.is_Symbol:
             try:
-                return self.env[e]
+                return self._leaf(self.env[e])
             except KeyError:
                 raise KeyError(f"symbol {e} has no value (not an input or a named constant)") from None
         if e.is_Number:
-            return float(e)
+            return self._leaf(float(e))
         if e.is_Add:
-            args = [self(a) for a in e.args]
-            out = args[0]
-            for a in args[1:]:
-                out = out + a
-            return out
+            return self._fold("add", e.args)
         if e.is_Mul:
-            args = [self(a) for a in e.args]
-            out = args[0]
-            for a in args[1:]:
-                out = out * a
-            return out
+            return self._fold("mul", e.args)
         if e.is_Pow:
             base, ex = e.args
             b = self(base)
             if ex.is_Integer:
                 k = int(ex)
                 if k == -1:
-                    return 1.0 / b
+                    return self._apply("inv", (b,))
                 if k == 2:
-                    return b * b
+                    return self._apply("mul", (b, b))
                 if k == -2:
-                    return 1.0 / (b * b)
-                return b ** k
+                    return self._apply("inv", (self._apply("mul", (b, b)),))
+                return self._apply("pow", (b,), k)
             x = float(ex)
             if x == 0.5:
-                return ca.sqrt(b)
+                return self._apply("sqrt", (b,))
             if x == -0.5:
-                return 1.0 / ca.sqrt(b)
-            return b ** x
+                return self._apply("inv", (self._apply("sqrt", (b,)),))
+            return self._apply("pow", (b,), x)
         name = type(e).__name__
-        if name == "sin":
-            return ca.sin(self(e.args[0]))
-        if name == "cos":
-            return ca.cos(self(e.args[0]))
+        if name in ("sin", "cos"):
+            return self._apply(name, (self(e.args[0]),))
         if name == "Pi":
-            return float(np.pi)
+            return self._leaf(float(np.pi))
         raise TypeError(f"cannot translate {name} ({e}) to casadi")
+
+    def values(self, nodes: Sequence[int]) -> list[Any]:
+        """The casadi values (SX, or float for a number) of ``nodes``, evaluating every pending node."""
+        groups: dict[tuple[int, str, Any], list[int]] = {}
+        for i, op in enumerate(self.op):
+            if op is not None and self.value[i] is None:
+                key = (self.level[i], op[0], op[2] if op[0] == "pow" else None)
+                groups.setdefault(key, []).append(i)
+        for key in sorted(groups, key=lambda k: k[0]):
+            ids = groups[key]
+            cols = [ca.vertcat(*[self.value[self.op[i][1][j]] for i in ids]) for j in range(len(self.op[ids[0]][1]))]
+            out = _vector_op(key[1], cols, key[2], len(ids))
+            for i, v in zip(ids, ca.vertsplit(out), strict=True):
+                self.value[i] = v
+        return [self.value[n] for n in nodes]
+
+
+def _scalar_op(kind: str, vals: Sequence[Any], param: Any) -> Any:
+    """One operation of :class:`_ToCasadi` on numbers (Python floats)."""
+    if kind == "add":
+        return vals[0] + vals[1]
+    if kind == "mul":
+        return vals[0] * vals[1]
+    if kind == "inv":
+        return 1.0 / vals[0]
+    if kind == "pow":
+        return vals[0] ** param
+    return {"sqrt": ca.sqrt, "sin": ca.sin, "cos": ca.cos}[kind](vals[0])
+
+
+def _vector_op(kind: str, cols: Sequence[Any], param: Any, n: int) -> Any:
+    """One operation of :class:`_ToCasadi` elementwise on SX column vectors of length ``n``."""
+    if kind == "add":
+        return cols[0] + cols[1]
+    if kind == "mul":
+        return cols[0] * cols[1]
+    if kind == "inv":
+        return ca.vertcat(*([1.0] * n)) / cols[0]
+    if kind == "pow":
+        return cols[0] ** param
+    return {"sqrt": ca.sqrt, "sin": ca.sin, "cos": ca.cos}[kind](cols[0])
 
 
 @dataclass
@@ -144,8 +214,8 @@ def to_casadi(red: Reduced, dofs: Sequence[str], param_names: Sequence[str]) -> 
     q16, u16, p, env = _inputs(param_names)
     conv = _ToCasadi(env)
     for sym, expr in red.replacements:
-        env[sym] = conv(expr)
-    vals = [conv(e) for e in red.exprs]
+        conv.bind(sym, conv(expr))
+    vals = conv.values([conv(e) for e in red.exprs])
     n = red.n
     m = ca.SX.zeros(n, n)
     k = 0
@@ -182,12 +252,15 @@ def direct_casadi(m: Sequence[Sequence[Any]], f: Sequence[Any], dofs: Sequence[s
     q16, u16, p, env = _inputs(param_names)
     conv = _ToCasadi(env)
     n = len(f)
+    vals = conv.values([conv(e) for e in upper(m)] + [conv(e) for e in f])
     mm = ca.SX.zeros(n, n)
+    k = 0
     for i in range(n):
         for j in range(i, n):
-            mm[i, j] = conv(m[i][j])
+            mm[i, j] = vals[k]
             mm[j, i] = mm[i, j]
-    ff = ca.vertcat(*[conv(e) for e in f]) if n else ca.SX.zeros(0, 1)
+            k += 1
+    ff = ca.vertcat(*vals[k:]) if n else ca.SX.zeros(0, 1)
     out = ca.cse(ca.vertcat(ca.vec(mm), ff))
     mm, ff = ca.reshape(out[: n * n], n, n), out[n * n:]
     fun = ca.Function("Mf", [q16, u16, p], [mm, ff], ["q", "u", "p"], ["M", "f"])

@@ -48,7 +48,7 @@ def _native(set_name: str, pitch: float = 0.0):
 
 def _errors(sym, nat, q, u) -> tuple[float, float]:
     ms, fs = sym.evaluate(q, u)
-    return relative_errors(ms, fs, nat.mass_matrix(q, u, 0.0), nat.forcing(q, u, 0.0))
+    return relative_errors(ms, fs, *nat.select(*nat.assemble(nat.kinematics(q, u))))
 
 
 CASES = [("kane_se", "tfa1"), ("kane_se", "tower1"), ("kane_se", "reduced"), ("kane_se", "tower"),
@@ -144,7 +144,8 @@ def _decay_errors(method: str, dofs: tuple[str, ...], case) -> dict[str, float]:
     nat = kn.KaneModel(_params(), dofs, gravity=_params().gravity)
     case = case.with_sim(dt=DECAY_DT)
     _, ys = _decay(sym.evaluate, dofs, case, DECAY_T)
-    _, yn = _decay(lambda q, u: (nat.mass_matrix(q, u, 0.0), nat.forcing(q, u, 0.0)), dofs, case, DECAY_T)
+    # one kinematics pass per right-hand side: mass_matrix and forcing would each compute it (same numbers)
+    _, yn = _decay(lambda q, u: nat.select(*nat.assemble(nat.kinematics(q, u))), dofs, case, DECAY_T)
     return {ch: nrmse(ys[ch], yn[ch], float(np.ptp(yn[ch]))) for ch in CHANNELS if np.ptp(yn[ch]) > 1e-9}
 
 
