@@ -9,6 +9,7 @@ numbers are an input vector (:func:`.constants.constant_values`), so the cache d
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -21,7 +22,7 @@ import numpy as np
 
 from backends.lagrange_symbolic.constants import constant_values
 from backends.lagrange_symbolic.dofsets import ordered
-from harness.atomicio import atomic_write
+from harness.atomicio import atomic_write, exclusive_lock
 from harness.physics.structure import TurbineParameters
 from harness.spec.dofs import DOF_NAMES
 
@@ -90,25 +91,40 @@ def load_or_derive(method: str, dofs: Sequence[str], yaw_spring: bool = True,
 
 def _load_or_derive(method: str, dofs: tuple[str, ...], yaw_spring: bool,
                     use_cache: bool) -> tuple[ca.Function, list[str], dict]:
+    """With ``use_cache``, one process derives a missing entry while the others asking for it wait for it
+    (a lock file per entry) and then load it."""
+    if not use_cache:
+        return _derive_entry(method, dofs, yaw_spring, None, None)
     key = json.dumps({"m": method, "d": list(dofs), "y": yaw_spring, "v": source_version()}, sort_keys=True)
     tag = hashlib.sha256(key.encode()).hexdigest()[:20]
     folder = cache_dir()
     fpath, mpath = folder / f"{method}_{len(dofs)}_{tag}.casadi", folder / f"{method}_{len(dofs)}_{tag}.json"
-    if use_cache and fpath.is_file() and mpath.is_file():
-        try:
-            meta = json.loads(mpath.read_text())
-            return ca.Function.load(str(fpath)), meta["param_names"], {**meta, "cached": True}
-        except (RuntimeError, ValueError, KeyError, OSError):
-            pass
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        lock: contextlib.AbstractContextManager = exclusive_lock(folder / f".{fpath.stem}.lock")
+    except OSError:
+        lock = contextlib.nullcontext()
+    with lock:
+        if fpath.is_file() and mpath.is_file():
+            try:
+                meta = json.loads(mpath.read_text())
+                return ca.Function.load(str(fpath)), meta["param_names"], {**meta, "cached": True}
+            except (RuntimeError, ValueError, KeyError, OSError):
+                pass
+        return _derive_entry(method, dofs, yaw_spring, fpath, mpath)
+
+
+def _derive_entry(method: str, dofs: tuple[str, ...], yaw_spring: bool, fpath: Path | None,
+                  mpath: Path | None) -> tuple[ca.Function, list[str], dict]:
+    """Derive the function and its build info; save both to ``fpath``/``mpath`` when given."""
     t0 = time.perf_counter()
     nm, der = derive_numeric(method, dofs, yaw_spring)
     meta = {"method": method, "dofs": list(dofs), "yaw_spring": yaw_spring, "param_names": nm.param_names,
             "derive_s": der.derive_s, "build_s": time.perf_counter() - t0,
             "casadi_instructions": nm.n_instructions, "source_version": source_version()}
-    if use_cache:
+    if fpath is not None and mpath is not None:
         try:
-            folder.mkdir(parents=True, exist_ok=True)
-            tmp = folder / f".{fpath.name}.{os.getpid()}"
+            tmp = fpath.parent / f".{fpath.name}.{os.getpid()}"
             nm.function.save(str(tmp))
             os.replace(tmp, fpath)
             with atomic_write(mpath) as fh:

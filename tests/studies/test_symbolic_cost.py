@@ -32,6 +32,8 @@ SMALL_SETS = ("tfa1", "tower1")
 SMALL_METHODS = ("lagrange_se", "kane_se")
 #: The tests that read the module's measured table (one xdist worker measures it).
 SMALL_TABLE = pytest.mark.xdist_group("derivation_cost_small_table")
+#: Right-hand-side timing (s) in the measurements whose counts alone are checked (the table's keep the default).
+RHS_TIME = 0.01
 
 
 @SMALL_TABLE
@@ -40,7 +42,7 @@ def test_operation_counts_are_deterministic(small_table):
     symengine even with different Python hash seeds (its expression order does not depend on Python's string
     hashing)."""
     a = {(r["method"], r["dof_set"]): r for r in small_table[0]["runs"]}[("kane_se", "tower1")]
-    b = run_one(DERIVATION, "kane_se", "tower1", budget_s=120)
+    b = run_one(DERIVATION, "kane_se", "tower1", budget_s=120, rhs_time=RHS_TIME)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS), {k: (a[k], b[k]) for k in COUNTS}
     assert a["ops_raw"] > a["ops_cse"] > 0
@@ -55,17 +57,17 @@ def test_operation_counts_are_deterministic(small_table):
 
 def test_sympy_counts_are_deterministic_under_the_measurement_seed():
     """sympy's KanesMethod gives identical operation counts in two fresh processes (the measurement seed)."""
-    a = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
-    b = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
+    a = run_one(DERIVATION, "kane", "tfa1", budget_s=120, rhs_time=RHS_TIME)
+    b = run_one(DERIVATION, "kane", "tfa1", budget_s=120, rhs_time=RHS_TIME)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS)
 
 
 def test_budget_is_enforced_and_the_stage_reported():
-    r = run_one(DERIVATION, "lagrange", "tower1", budget_s=6.0)
+    r = run_one(DERIVATION, "lagrange", "tower1", budget_s=3.0)   # sympy's Lagrange needs minutes on tower1
     assert r["status"] == "timeout"
     assert r["stage"] in ("startup", "kinematics", "derive")  # startup: killed while importing (loaded machine)
-    assert r["wall_s"] < 12.0
+    assert r["wall_s"] < 3.0 + 6.0   # the budget and the margin of the former 6 s budget / 12 s bound
     assert "derive_s" not in r
 
 

@@ -34,7 +34,7 @@ def _p() -> np.ndarray:
 def _function(method: str, set_name: str, symengine_cse: bool = False):
     if symengine_cse:
         return derive_numeric(method, DOF_SETS[set_name], symengine_cse=True)[0].function
-    return load_or_derive(method, DOF_SETS[set_name], use_cache=False)[0]
+    return load_or_derive(method, DOF_SETS[set_name])[0]   # derived once per test run (conftest cache)
 
 
 def _worst(fa, fb, set_name: str) -> tuple[float, float]:

@@ -18,13 +18,7 @@ from harness.verify.metrics import nrmse
 CHANNELS = ("OoPDefl1", "IPDefl1", "TTDspFA", "TTDspSS", "NacYaw")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _private_cache(tmp_path_factory):
-    """Derived models go to a temporary cache, not the user's."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("KANEWT_CACHE", str(tmp_path_factory.mktemp("kanewt_cache")))
-    yield
-    mp.undo()
+# Derived models go to the test run's cache (conftest.py), not the user's.
 
 
 @pytest.fixture(scope="module")

@@ -39,7 +39,7 @@ def _params():
 
 @functools.cache
 def _symbolic(method: str, set_name: str, pitch: float = 0.0) -> SymbolicModel:
-    return SymbolicModel(_params(), DOF_SETS[set_name], method=method, pitch=pitch, use_cache=False)
+    return SymbolicModel(_params(), DOF_SETS[set_name], method=method, pitch=pitch)  # the session cache (conftest)
 
 
 def _native(set_name: str, pitch: float = 0.0):
@@ -140,7 +140,7 @@ DECAY_T = 8.0
 
 def _decay_errors(method: str, dofs: tuple[str, ...], case) -> dict[str, float]:
     """NRMSE (normalised by the kane_native range) of the paper's channels that move."""
-    sym = SymbolicModel(_params(), dofs, method=method, use_cache=False)
+    sym = SymbolicModel(_params(), dofs, method=method)
     nat = kn.KaneModel(_params(), dofs, gravity=_params().gravity)
     case = case.with_sim(dt=DECAY_DT)
     _, ys = _decay(sym.evaluate, dofs, case, DECAY_T)
