@@ -71,7 +71,7 @@ def test_translation_equals_node_by_node(method, set_name):
                       ["M", "f"])
     new = codegen.direct_casadi(der.m, der.f, der.dofs, names)
     assert new.function.serialize() == ref.serialize()
-    assert new.n_instructions == ref.n_instructions
+    assert new.n_instructions == ref.n_instructions()
 
     # the cost-measurement path: one symengine cse, its replacements in order
     red = codegen.reduce(der.m, der.f, count_raw=False)
