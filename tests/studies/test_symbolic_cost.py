@@ -32,7 +32,8 @@ SMALL_SETS = ("tfa1", "tower1")
 SMALL_METHODS = ("lagrange_se", "kane_se")
 #: The tests that read the module's measured table (one xdist worker measures it).
 SMALL_TABLE = pytest.mark.xdist_group("derivation_cost_small_table")
-#: Right-hand-side timing (s) in the measurements whose counts alone are checked (the table's keep the default).
+#: Right-hand-side timing (s) per measurement: the tests check that the timings are recorded, not their values
+#: (the study's own default is 0.3 s).
 RHS_TIME = 0.01
 
 
@@ -85,7 +86,7 @@ def small_table(request, tmp_path_factory):
     and the JSON file it was written to."""
     out = tmp_path_factory.mktemp("cost") / "cost.json"
     table = hierarchy.run_hierarchy(DERIVATION, list(SMALL_SETS), list(request.param), budget_s=90.0, repeats=1,
-                                    compile_c=False, out=out)
+                                    compile_c=False, out=out, rhs_time=RHS_TIME)
     return table, out
 
 

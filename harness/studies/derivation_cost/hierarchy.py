@@ -75,9 +75,10 @@ def _log_row(log: Callable[[str], None], row: dict[str, Any], budget_s: float) -
 def run_hierarchy(derivation: Derivation, sets: Sequence[str] | None = None, methods: Sequence[str] | None = None,
                   budget_s: float = 1800.0, repeats: int = 1, compile_c: bool = True,
                   out: str | os.PathLike[str] | None = None, nice: int = 0,
-                  log: Callable[[str], None] | None = None) -> dict[str, Any]:
+                  log: Callable[[str], None] | None = None, rhs_time: float = 0.3) -> dict[str, Any]:
     """Measure the hierarchy (default: ``derivation.ci_sets`` with every method); returns
-    ``{"meta": ..., "runs": [...], "labour": {...}}`` and writes it to ``out`` when given."""
+    ``{"meta": ..., "runs": [...], "labour": {...}}`` and writes it to ``out`` when given. ``rhs_time``: the
+    seconds each measurement spends timing the right-hand side (:func:`.measure.run_one`)."""
     sets = list(derivation.ci_sets if sets is None else sets)
     methods = list(derivation.methods if methods is None else methods)
     rows: list[dict[str, Any]] = []
@@ -94,7 +95,8 @@ def run_hierarchy(derivation: Derivation, sets: Sequence[str] | None = None, met
                 continue
             runs = []
             for _ in range(max(1, repeats)):
-                r = run_one(derivation, method, name, budget_s=budget_s, compile_c=compile_c, nice=nice)
+                r = run_one(derivation, method, name, budget_s=budget_s, compile_c=compile_c, nice=nice,
+                            rhs_time=rhs_time)
                 runs.append(r)
                 if r.get("status") != "ok":
                     break
