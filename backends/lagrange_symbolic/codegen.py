@@ -6,7 +6,9 @@ SX function and (optionally) compiled C.
   count of the upper triangle of M and of f as derived; "after cse" is the total count of the cse
   replacements and the reduced expressions (each cse symbol a leaf).
 * cse: ``symengine.cse`` once on the upper triangle of M and f together (same routine for every method).
-* casadi: the cse result is translated node by node into casadi ``SX`` (no further symbolic work) and
+* casadi: the cse result is translated into casadi ``SX``, one casadi operation per symengine node (no
+  further symbolic work; the operations are issued level by level as vector operations, see
+  :class:`_ToCasadi`) and
   wrapped in ``Function("Mf", [q16, u16, p], [M, f])``; ``q16``/``u16`` are the full 16-vectors in kanewt
   order, ``p`` the named constants in :func:`.constants.constant_values` order.
 * C: ``Function.generate`` and ``gcc -O1 -shared``; the library is loaded back with ``casadi.external``.
@@ -245,9 +247,10 @@ def _inputs(param_names: Sequence[str]) -> tuple[Any, Any, Any, dict[Any, Any]]:
 def direct_casadi(m: Sequence[Sequence[Any]], f: Sequence[Any], dofs: Sequence[str],
                   param_names: Sequence[str]) -> NumericModel:
     """The casadi function of ``[M; f]`` without symengine's cse: the expression DAG is translated node by
-    node (shared subtrees stay shared) and casadi's own ``cse`` merges equal nodes. Numerically the same
-    function as :func:`to_casadi` (checked in the tests), much cheaper to build for large Lagrange
-    equations; used by the simulation backends, not by the cost measurement."""
+    node (one casadi operation per distinct subtree: shared subtrees stay shared) and casadi's own ``cse``
+    merges equal nodes. Numerically the same function as :func:`to_casadi` (checked in the tests), much
+    cheaper to build for large Lagrange equations; used by the simulation backends, not by the cost
+    measurement."""
     t0 = time.perf_counter()
     q16, u16, p, env = _inputs(param_names)
     conv = _ToCasadi(env)
