@@ -39,21 +39,23 @@ RHS_TIME = 0.01
 
 @SMALL_TABLE
 def test_operation_counts_are_deterministic(small_table):
-    """Two fresh processes (the table's measurement and one more) give identical operation counts; for
-    symengine even with different Python hash seeds (its expression order does not depend on Python's string
-    hashing)."""
+    """Two fresh processes (the table's measurement and one more) give identical operation counts (all of
+    :data:`COUNTS`), for symengine even with different Python hash seeds (its expression order does not depend
+    on Python's string hashing): the second process derives with ``PYTHONHASHSEED=12345`` instead of the
+    measurement's 0, so it also covers a repeat under the same seed."""
     a = {(r["method"], r["dof_set"]): r for r in small_table[0]["runs"]}[("kane_se", "tower1")]
-    b = run_one(DERIVATION, "kane_se", "tower1", budget_s=120, rhs_time=RHS_TIME)
-    assert a["status"] == b["status"] == "ok"
-    assert all(a[k] == b[k] for k in COUNTS), {k: (a[k], b[k]) for k in COUNTS}
+    assert a["status"] == "ok"
     assert a["ops_raw"] > a["ops_cse"] > 0
     env = dict(os.environ, PYTHONHASHSEED="12345")
     code = ("import json; from backends.lagrange_symbolic.derive import derive; "
-            "from backends.lagrange_symbolic.codegen import reduce; d = derive('kane_se', ['TFA1', 'TSS1']); "
-            "r = reduce(d.m, d.f); print(json.dumps([r.ops_raw, r.ops_cse]))")
+            "from backends.lagrange_symbolic.codegen import reduce, to_casadi; "
+            "from backends.lagrange_symbolic.numeric import constant_values_names; "
+            "d = derive('kane_se', ['TFA1', 'TSS1']); r = reduce(d.m, d.f); "
+            "n = to_casadi(r, d.dofs, constant_values_names()).n_instructions; "
+            "print(json.dumps([r.ops_raw, r.ops_cse, len(r.replacements), n]))")
     out = subprocess.run([sys.executable, "-c", code], cwd=str(REPO), env=env, capture_output=True, text=True,
                          check=True, timeout=120)
-    assert json.loads(out.stdout) == [a["ops_raw"], a["ops_cse"]]
+    assert json.loads(out.stdout) == [a[k] for k in COUNTS], {k: a[k] for k in COUNTS}
 
 
 def test_sympy_counts_are_deterministic_under_the_measurement_seed():
