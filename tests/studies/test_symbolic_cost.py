@@ -32,40 +32,45 @@ SMALL_SETS = ("tfa1", "tower1")
 SMALL_METHODS = ("lagrange_se", "kane_se")
 #: The tests that read the module's measured table (one xdist worker measures it).
 SMALL_TABLE = pytest.mark.xdist_group("derivation_cost_small_table")
+#: Right-hand-side timing (s) per measurement: the tests check that the timings are recorded, not their values
+#: (the study's own default is 0.3 s).
+RHS_TIME = 0.01
 
 
 @SMALL_TABLE
 def test_operation_counts_are_deterministic(small_table):
-    """Two fresh processes (the table's measurement and one more) give identical operation counts; for
-    symengine even with different Python hash seeds (its expression order does not depend on Python's string
-    hashing)."""
+    """Two fresh processes (the table's measurement and one more) give identical operation counts (all of
+    :data:`COUNTS`), for symengine even with different Python hash seeds (its expression order does not depend
+    on Python's string hashing): the second process derives with ``PYTHONHASHSEED=12345`` instead of the
+    measurement's 0, so it also covers a repeat under the same seed."""
     a = {(r["method"], r["dof_set"]): r for r in small_table[0]["runs"]}[("kane_se", "tower1")]
-    b = run_one(DERIVATION, "kane_se", "tower1", budget_s=120)
-    assert a["status"] == b["status"] == "ok"
-    assert all(a[k] == b[k] for k in COUNTS), {k: (a[k], b[k]) for k in COUNTS}
+    assert a["status"] == "ok"
     assert a["ops_raw"] > a["ops_cse"] > 0
     env = dict(os.environ, PYTHONHASHSEED="12345")
     code = ("import json; from backends.lagrange_symbolic.derive import derive; "
-            "from backends.lagrange_symbolic.codegen import reduce; d = derive('kane_se', ['TFA1', 'TSS1']); "
-            "r = reduce(d.m, d.f); print(json.dumps([r.ops_raw, r.ops_cse]))")
+            "from backends.lagrange_symbolic.codegen import reduce, to_casadi; "
+            "from backends.lagrange_symbolic.numeric import constant_values_names; "
+            "d = derive('kane_se', ['TFA1', 'TSS1']); r = reduce(d.m, d.f); "
+            "n = to_casadi(r, d.dofs, constant_values_names()).n_instructions; "
+            "print(json.dumps([r.ops_raw, r.ops_cse, len(r.replacements), n]))")
     out = subprocess.run([sys.executable, "-c", code], cwd=str(REPO), env=env, capture_output=True, text=True,
                          check=True, timeout=120)
-    assert json.loads(out.stdout) == [a["ops_raw"], a["ops_cse"]]
+    assert json.loads(out.stdout) == [a[k] for k in COUNTS], {k: a[k] for k in COUNTS}
 
 
 def test_sympy_counts_are_deterministic_under_the_measurement_seed():
     """sympy's KanesMethod gives identical operation counts in two fresh processes (the measurement seed)."""
-    a = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
-    b = run_one(DERIVATION, "kane", "tfa1", budget_s=120)
+    a = run_one(DERIVATION, "kane", "tfa1", budget_s=120, rhs_time=RHS_TIME)
+    b = run_one(DERIVATION, "kane", "tfa1", budget_s=120, rhs_time=RHS_TIME)
     assert a["status"] == b["status"] == "ok"
     assert all(a[k] == b[k] for k in COUNTS)
 
 
 def test_budget_is_enforced_and_the_stage_reported():
-    r = run_one(DERIVATION, "lagrange", "tower1", budget_s=6.0)
+    r = run_one(DERIVATION, "lagrange", "tower1", budget_s=3.0)   # sympy's Lagrange needs minutes on tower1
     assert r["status"] == "timeout"
     assert r["stage"] in ("startup", "kinematics", "derive")  # startup: killed while importing (loaded machine)
-    assert r["wall_s"] < 12.0
+    assert r["wall_s"] < 3.0 + 6.0   # the budget and the margin of the former 6 s budget / 12 s bound
     assert "derive_s" not in r
 
 
@@ -83,7 +88,7 @@ def small_table(request, tmp_path_factory):
     and the JSON file it was written to."""
     out = tmp_path_factory.mktemp("cost") / "cost.json"
     table = hierarchy.run_hierarchy(DERIVATION, list(SMALL_SETS), list(request.param), budget_s=90.0, repeats=1,
-                                    compile_c=False, out=out)
+                                    compile_c=False, out=out, rhs_time=RHS_TIME)
     return table, out
 
 
