@@ -40,6 +40,7 @@ from numba import types
 from backends.kane_native import compiled_loop as loop
 from backends.kane_native import compiled_outputs, compiled_step, fast_assembly, fast_kinematics
 from harness.atomicio import exclusive_lock
+from harness.physics.aero.rotor_kernel import first_compile_lock
 from harness.spec.dofs import NB, NDOF
 
 __all__ = ["aero_signatures", "compile_kinematics", "compile_structural", "ensure_compiled", "is_cached"]
@@ -193,8 +194,9 @@ def main(argv: list[str] | None = None) -> int:
     path = Path((sys.argv[1:] if argv is None else argv)[0])
     with open(path, "rb") as f:
         jobs = pickle.load(f)
-    for name, sig in jobs:
-        _compile(getattr(loop, name), sig)
+    with first_compile_lock():      # not at the same time as an exudyn or reduced run compiling rotor_loads
+        for name, sig in jobs:
+            _compile(getattr(loop, name), sig)
     return 0
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from harness.physics.aero import kernel as bem_rows
 from harness.physics.aero.polars import wrap_angle
-from harness.physics.aero.rotor_kernel import RotorKernelData, rotor_loads
+from harness.physics.aero.rotor_kernel import RotorKernelData, first_compile_lock, rotor_loads
 from harness.physics.aero.rotor_outputs import rotor_channels
 from harness.physics.inflow.channels import inflow_channels
 from harness.physics.inflow.uniform_kernel import uniform_constants, uniform_velocity
@@ -60,6 +60,7 @@ class CompiledRotor:
         self.f_struct, self.m_struct = np.zeros((b, n_struct, 3)), np.zeros((b, n_struct, 3))
         self.out_index = np.array([nd - 1 for nd in aero.out_nodes], dtype=int)
         self.xs = np.zeros(3)
+        self.first = True       # the first evaluation may compile the kernels: under first_compile_lock
 
     def evaluate(self, pitch: np.ndarray, hub: np.ndarray, shaft_axis: np.ndarray, rotor_speed: float,
                  p_struct: np.ndarray, t: float, state: Any = None) -> int:
@@ -68,6 +69,15 @@ class CompiledRotor:
         ``root`` (or in ``state``, a :class:`~harness.physics.aero.rotor_state.RotorState`, copied there first),
         the blades' ``pitch`` (B,) rad, the apex ``hub`` (3,), the shaft axis and the rotor speed (rad/s).
         Returns the kernel's status (:data:`harness.physics.aero.rotor_kernel.OK` on success)."""
+        if self.first:
+            with first_compile_lock():
+                status = self._evaluate(pitch, hub, shaft_axis, rotor_speed, p_struct, t, state)
+            self.first = False
+            return status
+        return self._evaluate(pitch, hub, shaft_axis, rotor_speed, p_struct, t, state)
+
+    def _evaluate(self, pitch: np.ndarray, hub: np.ndarray, shaft_axis: np.ndarray, rotor_speed: float,
+                  p_struct: np.ndarray, t: float, state: Any) -> int:
         c = np.ascontiguousarray
         if state is not None:
             self.pos[...], self.vel[...] = state.positions, state.velocities

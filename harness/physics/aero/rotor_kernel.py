@@ -26,19 +26,22 @@ hold the coupled simulations equal to 1e-10). The constants come packed by :clas
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from harness.atomicio import exclusive_lock
 from harness.physics.aero import kernel
 from harness.physics.aero.bem import TSR_FADE
 from harness.physics.aero.kernel import bem_kernel
 from harness.physics.aero.rotor import RotorAero
 from harness.physics.mapping import LineToPointMap
 
-__all__ = ["RotorKernelData", "rotor_finish", "rotor_loads", "rotor_prepare"]
+__all__ = ["RotorKernelData", "first_compile_lock", "rotor_finish", "rotor_loads", "rotor_prepare"]
 
 #: ``status`` of :func:`rotor_loads` on success; any other value: redo the step with the numpy path for the error
 OK = -1
@@ -376,3 +379,17 @@ def _hub_loads(hub_lump, force, moment, pos, hub, out):
             out[3] += d1 * f_pt[j, 2] - d2 * f_pt[j, 1] + m_pt[j, 0]
             out[4] += d2 * f_pt[j, 0] - d0 * f_pt[j, 2] + m_pt[j, 1]
             out[5] += d0 * f_pt[j, 1] - d1 * f_pt[j, 0] + m_pt[j, 2]
+
+
+def first_compile_lock() -> contextlib.AbstractContextManager[None]:
+    """The lock of a first compilation of :func:`rotor_loads` and the kernels compiled with it (the BEM, the wind
+    at the nodes): a file beside numba's cache of this module. Callers that may compile them (exudyn's and the
+    reduced model's first evaluation, kane_native's compile child) hold it, so that two processes on an empty
+    cache (pytest-xdist workers, a nightly matrix) do not compile the same kernels at the same time: the second
+    waits, then loads them from the cache. A null context without a cache folder."""
+    try:
+        folder = Path(rotor_loads._cache.cache_path)
+        folder.mkdir(parents=True, exist_ok=True)
+    except (AttributeError, OSError):
+        return contextlib.nullcontext()
+    return exclusive_lock(folder / "kanewt-rotor_loads.lock")

@@ -11,6 +11,7 @@ Agreement is required to 1e-9 of each matrix's largest entry.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -354,6 +355,31 @@ def test_compiled_aero_equals_numpy_path(params) -> None:
         assert list(table) == list(rows[0])
         for name, col in table.items():
             assert np.array_equal(col, [r[name] for r in rows]), name
+
+
+def test_first_compiled_evaluation_holds_the_compile_lock(params, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The shared kernels' first evaluation in a process (which may compile them) runs under the lock file beside
+    numba's cache of rotor_loads, so that a concurrent first run (an xdist worker, kane_native's compile child)
+    waits and then loads them; later evaluations do not take it."""
+    import contextlib
+
+    from harness.physics.aero import rotor_compiled, rotor_kernel
+
+    entered: list[int] = []
+
+    @contextlib.contextmanager
+    def recording_lock():  # noqa: ANN202 - a context manager
+        entered.append(1)
+        with rotor_kernel.first_compile_lock():
+            yield
+
+    monkeypatch.setattr(rotor_compiled, "first_compile_lock", recording_lock)
+    spec, case = default_spec(), get_case("rated_steady")
+    aero = ReducedAero(ReducedModel.from_case(params, case), spec, case)
+    for n in range(3):
+        aero(0.005 * n, np.zeros(NDOF), np.zeros(NDOF))
+    assert entered == [1]
+    assert (Path(rotor_kernel.rotor_loads._cache.cache_path) / "kanewt-rotor_loads.lock").is_file()
 
 
 def test_state_check_names_nonfinite_channel_and_large_deflection() -> None:
