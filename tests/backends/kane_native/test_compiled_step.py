@@ -26,6 +26,10 @@ from harness.spec.cases import Case, get_case, read_case
 #: Relative agreement (of each channel's largest |value|) of the compiled and the numpy path over a short run
 REL_TOL = 1e-10
 SHARED_CASES = SHARED_DIR / "reference" / "openfast"
+#: One xdist worker runs this module: on an empty numba cache its first per-step-path test compiles that path's
+#: kernels (abm4_step, level_udot, node_motion, structural_channels: about 13 CPU-s), which two workers starting
+#: per-step tests at once would each compile; the rest load them from the cache.
+pytestmark = pytest.mark.xdist_group("kane_native_compiled_step")
 
 
 def _worst(case: Case) -> tuple[float, str]:
