@@ -38,8 +38,11 @@ def stored() -> dict:
     return golden.load("study.json")
 
 
-#: The tests that read the short study run once by the module fixture :func:`short_study` (one xdist worker).
-SHORT_STUDY = pytest.mark.xdist_group("loss_of_dynamics_short_study")
+#: The tests that read the short study run once by the module fixture :func:`short_study` (one xdist worker). The
+#: group is the one of tests/backends/kane_native/test_compiled_step.py: on an empty numba cache both compile
+#: kane_native's kernels first, and on one worker they do it one after the other instead of one waiting, idle, for
+#: the other's lock.
+SHORT_STUDY = pytest.mark.xdist_group("kane_native_compiling")
 
 
 @pytest.fixture(scope="module")

@@ -26,10 +26,11 @@ from harness.spec.cases import Case, get_case, read_case
 #: Relative agreement (of each channel's largest |value|) of the compiled and the numpy path over a short run
 REL_TOL = 1e-10
 SHARED_CASES = SHARED_DIR / "reference" / "openfast"
-#: One xdist worker runs this module: on an empty numba cache its first per-step-path test compiles that path's
-#: kernels (abm4_step, level_udot, node_motion, structural_channels: about 13 CPU-s), which two workers starting
-#: per-step tests at once would each compile; the rest load them from the cache.
-pytestmark = pytest.mark.xdist_group("kane_native_compiled_step")
+#: One xdist worker runs this module, with the short loss-of-dynamics study (tests/studies/test_reduced_gate.py): on
+#: an empty numba cache the first test compiles kane_native's fused loop and the first per-step test that path's
+#: kernels (abm4_step, level_udot, node_motion, structural_channels: about 13 CPU-s); two workers starting them at
+#: once would compile the per-step kernels twice, or wait idle for the fused loop's lock.
+pytestmark = pytest.mark.xdist_group("kane_native_compiling")
 
 
 def _worst(case: Case) -> tuple[float, str]:
