@@ -18,7 +18,7 @@ try:
 except ImportError:  # not POSIX: no advisory locks
     fcntl = None  # type: ignore[assignment]
 
-__all__ = ["FILE_LOCKS", "atomic_write", "exclusive_lock"]
+__all__ = ["FILE_LOCKS", "atomic_write", "exclusive_lock", "folder_lock", "numba_cache_lock"]
 
 #: Whether :func:`exclusive_lock` excludes other processes here (POSIX ``fcntl.flock``)
 FILE_LOCKS = fcntl is not None
@@ -67,3 +67,24 @@ def exclusive_lock(path: str | os.PathLike[str]) -> Iterator[None]:
             yield
         finally:
             fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def folder_lock(folder: str | os.PathLike[str], name: str) -> contextlib.AbstractContextManager[None]:
+    """:func:`exclusive_lock` on the file ``name`` in ``folder`` (created if missing); a null context when the
+    folder cannot be created (a read-only cache location): the body then runs unlocked."""
+    try:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return contextlib.nullcontext()
+    return exclusive_lock(Path(folder) / name)
+
+
+def numba_cache_lock(dispatcher: Any, name: str) -> contextlib.AbstractContextManager[None]:
+    """:func:`folder_lock` on ``name`` beside numba's on-disk cache of the compiled function ``dispatcher``
+    (``cache=True``), for a first compilation that concurrent processes should do once: the others wait, then
+    load it from the cache. A null context for a function without an on-disk cache."""
+    try:
+        folder = dispatcher._cache.cache_path
+    except AttributeError:
+        return contextlib.nullcontext()
+    return folder_lock(folder, name)

@@ -24,7 +24,6 @@ process, a signature that does not match) only costs time: ``run_chunk`` compile
 
 from __future__ import annotations
 
-import contextlib
 import os
 import pickle
 import subprocess
@@ -39,7 +38,7 @@ from numba import types
 
 from backends.kane_native import compiled_loop as loop
 from backends.kane_native import compiled_outputs, compiled_step, fast_assembly, fast_kinematics
-from harness.atomicio import exclusive_lock
+from harness.atomicio import numba_cache_lock
 from harness.physics.aero.rotor_kernel import first_compile_lock
 from harness.spec.dofs import NB, NDOF
 
@@ -124,16 +123,6 @@ def aero_signatures(args: tuple, kin: types.Type) -> list[tuple[str, tuple[types
                       t(a["data"]), t(a["raw"]), t(a["times"])))]
 
 
-def _lock_path() -> Path | None:
-    """The lock file beside numba's cache of ``run_chunk`` (None without a cache folder)."""
-    try:
-        folder = Path(loop.run_chunk._cache.cache_path)
-        folder.mkdir(parents=True, exist_ok=True)
-    except (AttributeError, OSError):
-        return None
-    return folder / "kanewt-run_chunk.lock"
-
-
 def _start_child(jobs: list[tuple[str, tuple[types.Type, ...]]]) -> tuple[subprocess.Popen, Path] | None:
     """The child process compiling ``jobs`` (its signature file is removed by :func:`_finish_child`)."""
     fd, name = tempfile.mkstemp(prefix="kanewt-compile-", suffix=".pkl")
@@ -171,8 +160,8 @@ def ensure_compiled(args: tuple, log: Callable[[str], None] | None = None) -> bo
     sig = tuple(_typeof(v) for v in args)
     if is_cached(loop.run_chunk, sig):
         return False
-    lock = _lock_path()      # without one (or without file locks) concurrent first runs each compile
-    with exclusive_lock(lock) if lock is not None else contextlib.nullcontext():
+    # without a cache folder (or without file locks) concurrent first runs each compile
+    with numba_cache_lock(loop.run_chunk, "kanewt-run_chunk.lock"):
         if is_cached(loop.run_chunk, sig):      # another process compiled it while this one waited
             return False
         if log is not None:

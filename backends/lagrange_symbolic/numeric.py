@@ -9,7 +9,6 @@ numbers are an input vector (:func:`.constants.constant_values`), so the cache d
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import os
@@ -22,7 +21,7 @@ import numpy as np
 
 from backends.lagrange_symbolic.constants import constant_values
 from backends.lagrange_symbolic.dofsets import ordered
-from harness.atomicio import atomic_write, exclusive_lock
+from harness.atomicio import atomic_write, folder_lock
 from harness.physics.structure import TurbineParameters
 from harness.spec.dofs import DOF_NAMES
 
@@ -99,12 +98,7 @@ def _load_or_derive(method: str, dofs: tuple[str, ...], yaw_spring: bool,
     tag = hashlib.sha256(key.encode()).hexdigest()[:20]
     folder = cache_dir()
     fpath, mpath = folder / f"{method}_{len(dofs)}_{tag}.casadi", folder / f"{method}_{len(dofs)}_{tag}.json"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        lock: contextlib.AbstractContextManager = exclusive_lock(folder / f".{fpath.stem}.lock")
-    except OSError:
-        lock = contextlib.nullcontext()
-    with lock:
+    with folder_lock(folder, f".{fpath.stem}.lock"):
         if fpath.is_file() and mpath.is_file():
             try:
                 meta = json.loads(mpath.read_text())

@@ -1,7 +1,9 @@
-"""harness.atomicio.exclusive_lock: a second process waits for the first one's body to end."""
+"""harness.atomicio.exclusive_lock: a second process waits for the first one's body to end; folder_lock and
+numba_cache_lock: where the lock file goes, and no lock where there can be none."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -11,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.atomicio import FILE_LOCKS, exclusive_lock
+from harness.atomicio import FILE_LOCKS, exclusive_lock, folder_lock, numba_cache_lock
 from harness.paths import REPO_ROOT
 
 _HOLDER = textwrap.dedent("""
@@ -43,3 +45,25 @@ def test_second_holder_waits_for_the_first(tmp_path: Path) -> None:
     finally:
         holder.wait(timeout=60)
     assert holder.returncode == 0
+
+
+def test_folder_lock_creates_its_folder_and_runs_unlocked_where_it_cannot(tmp_path: Path) -> None:
+    with folder_lock(tmp_path / "a" / "b", "x.lock"):
+        assert (tmp_path / "a" / "b" / "x.lock").is_file()
+    (tmp_path / "file").write_text("not a folder")
+    lock = folder_lock(tmp_path / "file" / "sub", "x.lock")   # its parent is a file: no folder, no lock
+    assert isinstance(lock, contextlib.nullcontext)
+    with lock:
+        pass
+
+
+def test_numba_cache_lock_sits_beside_the_functions_cache(tmp_path: Path) -> None:
+    class _Cache:
+        cache_path = str(tmp_path / "numba")
+
+    class _Cached:
+        _cache = _Cache()
+
+    with numba_cache_lock(_Cached(), "kanewt-x.lock"):
+        assert (tmp_path / "numba" / "kanewt-x.lock").is_file()
+    assert isinstance(numba_cache_lock(object(), "kanewt-x.lock"), contextlib.nullcontext)   # no on-disk cache

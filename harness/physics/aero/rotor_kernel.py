@@ -29,12 +29,11 @@ from __future__ import annotations
 import contextlib
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from numba import njit
 
-from harness.atomicio import exclusive_lock
+from harness.atomicio import numba_cache_lock
 from harness.physics.aero import kernel
 from harness.physics.aero.bem import TSR_FADE
 from harness.physics.aero.kernel import bem_kernel
@@ -386,10 +385,5 @@ def first_compile_lock() -> contextlib.AbstractContextManager[None]:
     at the nodes): a file beside numba's cache of this module. Callers that may compile them (exudyn's and the
     reduced model's first evaluation, kane_native's compile child) hold it, so that two processes on an empty
     cache (pytest-xdist workers, a nightly matrix) do not compile the same kernels at the same time: the second
-    waits, then loads them from the cache. A null context without a cache folder."""
-    try:
-        folder = Path(rotor_loads._cache.cache_path)
-        folder.mkdir(parents=True, exist_ok=True)
-    except (AttributeError, OSError):
-        return contextlib.nullcontext()
-    return exclusive_lock(folder / "kanewt-rotor_loads.lock")
+    waits, then loads them from the cache."""
+    return numba_cache_lock(rotor_loads, "kanewt-rotor_loads.lock")
