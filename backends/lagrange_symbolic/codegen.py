@@ -217,8 +217,14 @@ def to_casadi(red: Reduced, dofs: Sequence[str], param_names: Sequence[str]) -> 
     conv = _ToCasadi(env)
     for sym, expr in red.replacements:
         conv.bind(sym, conv(expr))
-    vals = conv.values([conv(e) for e in red.exprs])
-    n = red.n
+    m, f = _mass_and_forcing(conv.values([conv(e) for e in red.exprs]), red.n)
+    fun = ca.Function("Mf", [q16, u16, p], [m, f], ["q", "u", "p"], ["M", "f"])
+    return NumericModel(fun, tuple(dofs), list(param_names), time.perf_counter() - t0, int(fun.n_instructions()))
+
+
+def _mass_and_forcing(vals: Sequence[Any], n: int) -> tuple[Any, Any]:
+    """The symmetric ``n x n`` SX mass matrix from the row-major upper triangle at the start of ``vals`` and the
+    forcing column from the rest."""
     m = ca.SX.zeros(n, n)
     k = 0
     for i in range(n):
@@ -226,9 +232,7 @@ def to_casadi(red: Reduced, dofs: Sequence[str], param_names: Sequence[str]) -> 
             m[i, j] = vals[k]
             m[j, i] = vals[k]
             k += 1
-    f = ca.vertcat(*vals[k:]) if n else ca.SX.zeros(0, 1)
-    fun = ca.Function("Mf", [q16, u16, p], [m, f], ["q", "u", "p"], ["M", "f"])
-    return NumericModel(fun, tuple(dofs), list(param_names), time.perf_counter() - t0, int(fun.n_instructions()))
+    return m, (ca.vertcat(*vals[k:]) if n else ca.SX.zeros(0, 1))
 
 
 def _inputs(param_names: Sequence[str]) -> tuple[Any, Any, Any, dict[Any, Any]]:
@@ -255,15 +259,7 @@ def direct_casadi(m: Sequence[Sequence[Any]], f: Sequence[Any], dofs: Sequence[s
     q16, u16, p, env = _inputs(param_names)
     conv = _ToCasadi(env)
     n = len(f)
-    vals = conv.values([conv(e) for e in upper(m)] + [conv(e) for e in f])
-    mm = ca.SX.zeros(n, n)
-    k = 0
-    for i in range(n):
-        for j in range(i, n):
-            mm[i, j] = vals[k]
-            mm[j, i] = mm[i, j]
-            k += 1
-    ff = ca.vertcat(*vals[k:]) if n else ca.SX.zeros(0, 1)
+    mm, ff = _mass_and_forcing(conv.values([conv(e) for e in upper(m)] + [conv(e) for e in f]), n)
     out = ca.cse(ca.vertcat(ca.vec(mm), ff))
     mm, ff = ca.reshape(out[: n * n], n, n), out[n * n:]
     fun = ca.Function("Mf", [q16, u16, p], [mm, ff], ["q", "u", "p"], ["M", "f"])
