@@ -107,7 +107,7 @@ class _ToCasadi:
     def _apply(self, kind: str, args: tuple[int, ...], param: Any = None) -> int:
         vals = [self.value[a] for a in args]
         if all(v is not None and not isinstance(v, ca.SX) for v in vals):
-            return self._leaf(_scalar_op(kind, vals, param))   # numbers only: done now, in Python
+            return self._leaf(_op(kind, vals, param))   # numbers only: done now, in Python
         self.value.append(None)
         self.op.append((kind, args, param))
         self.level.append(1 + max(self.level[a] for a in args))
@@ -167,36 +167,23 @@ class _ToCasadi:
         for key in sorted(groups, key=lambda k: k[0]):
             ids = groups[key]
             cols = [ca.vertcat(*[self.value[self.op[i][1][j]] for i in ids]) for j in range(len(self.op[ids[0]][1]))]
-            out = _vector_op(key[1], cols, key[2], len(ids))
+            out = _op(key[1], cols, key[2])
             for i, v in zip(ids, ca.vertsplit(out), strict=True):
                 self.value[i] = v
         return [self.value[n] for n in nodes]
 
 
-def _scalar_op(kind: str, vals: Sequence[Any], param: Any) -> Any:
-    """One operation of :class:`_ToCasadi` on numbers (Python floats)."""
+def _op(kind: str, args: Sequence[Any], param: Any) -> Any:
+    """One operation of :class:`_ToCasadi`, on numbers (Python floats) or elementwise on SX column vectors."""
     if kind == "add":
-        return vals[0] + vals[1]
+        return args[0] + args[1]
     if kind == "mul":
-        return vals[0] * vals[1]
+        return args[0] * args[1]
     if kind == "inv":
-        return 1.0 / vals[0]
+        return 1.0 / args[0]
     if kind == "pow":
-        return vals[0] ** param
-    return {"sqrt": ca.sqrt, "sin": ca.sin, "cos": ca.cos}[kind](vals[0])
-
-
-def _vector_op(kind: str, cols: Sequence[Any], param: Any, n: int) -> Any:
-    """One operation of :class:`_ToCasadi` elementwise on SX column vectors of length ``n``."""
-    if kind == "add":
-        return cols[0] + cols[1]
-    if kind == "mul":
-        return cols[0] * cols[1]
-    if kind == "inv":
-        return ca.vertcat(*([1.0] * n)) / cols[0]
-    if kind == "pow":
-        return cols[0] ** param
-    return {"sqrt": ca.sqrt, "sin": ca.sin, "cos": ca.cos}[kind](cols[0])
+        return args[0] ** param
+    return {"sqrt": ca.sqrt, "sin": ca.sin, "cos": ca.cos}[kind](args[0])
 
 
 @dataclass
